@@ -1,0 +1,117 @@
+"""One state analysed end to end: equilibrium, stiffness maps, inclusion check, polytopes.
+
+This is the library call behind ``wrenchplan check-polytope``; ``solve`` runs it on its
+optimised and unoptimised states.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Optional
+
+import numpy as np
+import pinocchio as pin
+
+from .feasibility import FeasibilityCheck, check_vertices
+from .model import GeometricStiffness, RobotModel
+from .state import State
+from .stiffness import StiffnessMaps, compute_stiffness_maps, effective_stiffness
+from .surface import surface_error
+from .task_spec import TaskSpec
+from .wrench_space import WrenchPolytopes, compute_wrench_polytopes
+
+
+@dataclass(frozen=True)
+class StateAnalysis:
+    """Everything computed at one state.
+
+    Attributes:
+        equilibrium_residual: ``(n,)`` residual of (E) [N m].
+        task_position_error: tool position minus ``xi_e^d`` [m].
+        task_orientation_error: ``log3(R_d^T R)`` [rad] or ``None`` when orientation is free.
+        contact_error: distance of the support point to ``X_c`` [m] (0 on the surface).
+        contact_point: support point in the world [m].
+        limit_violations: text of every violated joint or torque limit.
+        K_geo: the geometric stiffness parts.
+        maps: stiffness maps.
+        check: the inclusion check (with the task's margins).
+        with_contact: whether the support contact constraint was used.
+    """
+
+    equilibrium_residual: np.ndarray
+    task_position_error: np.ndarray
+    task_orientation_error: Optional[np.ndarray]
+    contact_error: float
+    contact_point: np.ndarray
+    limit_violations: tuple
+    K_geo: GeometricStiffness
+    maps: StiffnessMaps
+    check: FeasibilityCheck
+    with_contact: bool
+
+    @property
+    def Kbar_min_eig(self) -> float:
+        """Smallest eigenvalue of the symmetric part of ``Kbar`` (stability, 3.34b)."""
+        K = self.maps.Kbar
+        return float(np.linalg.eigvalsh(0.5 * (K + K.T)).min())
+
+    @property
+    def K_e_min_eig(self) -> float:
+        """Smallest eigenvalue of the symmetric part of ``K_e`` (3.28)."""
+        K = self.maps.K_e
+        return float(np.linalg.eigvalsh(0.5 * (K + K.T)).min())
+
+
+def limit_violations(model: RobotModel, state: State, tol: float = 1e-9) -> tuple:
+    """Violated position limits (3.7) and nominal torque limits (3.8), as text."""
+    out = []
+    for i, name in enumerate(model.joint_names):
+        lo, hi, v = model.q_lower[i], model.q_upper[i], state.q[i]
+        if v < lo - tol or v > hi + tol:
+            out.append(f"q[{name}] = {v:.4g} outside [{lo:.4g}, {hi:.4g}]")
+    for k, name in enumerate(model.spec.actuated_joints):
+        lo, hi, v = model.tau_min[k], model.tau_max[k], state.tau_a[k]
+        if v < lo - tol or v > hi + tol:
+            out.append(f"tau_a[{name}] = {v:.4g} outside [{lo:.4g}, {hi:.4g}]")
+    return tuple(out)
+
+
+def analyze_state(model: RobotModel, task: TaskSpec, state: State, with_contact: bool = True) -> StateAnalysis:
+    """Equilibrium (E), ``K_geo``, ``Kbar``, maps (3.17-3.28) and the vertex check (3.22/3.25)."""
+    q = state.q
+    f_e0 = task.wrench_set.nominal
+    c = task.contact
+    f_c0 = state.f_c
+    wrenches = [(model.support_frame, f_c0), (model.task_frame, f_e0)]
+    tau_full = model.static_torque(q, wrenches)
+    residual = tau_full.copy()
+    residual[model.act_idx] -= state.tau_a
+    oMe = model.placement(q, model.task_frame)
+    pos_err = oMe.translation - task.position
+    rot_err = None if task.orientation is None else pin.log3(task.orientation.T @ oMe.rotation)
+    p_c = model.placement(q, model.support_frame).translation
+    K_geo = model.geometric_stiffness(q, f_c0 if with_contact else None, f_e0)
+    Kbar = effective_stiffness(model.K_f_full(), model.embed_actuated(state.K_a), K_geo.total)
+    J_e = model.jacobian(q, model.task_frame, task.task_rows)
+    J_c = model.jacobian(q, model.support_frame, c.rows) if with_contact else None
+    maps = compute_stiffness_maps(Kbar, J_e, model.act_idx, state.K_a, model.tau_lim, J_c)
+    check = check_vertices(
+        task.wrench_set.vertices, f_e0, state.tau_a, maps.B_tau, model.tau_min, model.tau_max,
+        model.spec.actuated_joints, task.margins,
+        f_c0 if with_contact else None, maps.B_c, c if with_contact else None,
+        torque_unit=model.torque_units,
+    )
+    return StateAnalysis(
+        residual, pos_err, rot_err, surface_error(task.surface, p_c), p_c,
+        limit_violations(model, state), K_geo, maps, check, with_contact,
+    )
+
+
+def polytopes_of(model: RobotModel, task: TaskSpec, state: State, analysis: StateAnalysis, clip=None) -> WrenchPolytopes:
+    """The physical sets ``W_e^d``, ``W_e^tau``, ``W_e^c``, ``W_e`` of an analysed state."""
+    use_c = analysis.with_contact
+    return compute_wrench_polytopes(
+        task.wrench_set.vertices, task.wrench_set.nominal, state.tau_a, analysis.maps.B_tau,
+        model.tau_min, model.tau_max,
+        state.f_c if use_c else None, analysis.maps.B_c, task.contact if use_c else None, clip,
+    )

@@ -1,0 +1,1 @@
+"""The ``wrenchplan`` command line: one command per module, the group in ``main``."""

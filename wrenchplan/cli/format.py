@@ -1,0 +1,43 @@
+"""Human-readable tables for the terminal."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def vec(v, fmt="{:8.2f}") -> str:
+    return "[" + ", ".join(fmt.format(x) for x in np.asarray(v, dtype=float)) + "]"
+
+
+def check_table(summary: dict) -> str:
+    """Verdict, binding constraint, a per-vertex slack table and the set volumes."""
+    lines = []
+    b = summary["binding"]
+    lines.append(f"task {summary['task']} on {summary['robot']} "
+                 f"({summary['contact']['type']} contact{'' if summary['with_contact'] else ' ignored: --no-contact'})")
+    lines.append(f"verdict: {summary['verdict'].upper()}   margin (min slack) {b['slack']:.3f} {b['unit']}"
+                 f"   binding: {b['constraint']} at vertex {b['vertex']}")
+    by_kind = ", ".join(f"{k} {v:.3f}" for k, v in summary["min_slack_by_kind"].items())
+    lines.append(f"min slack by kind: {by_kind}")
+    lines.append("")
+    lines.append(f"{'vertex':>6}  {'f_e [N]':<34} {'min slack':>10}  binding constraint")
+    names = summary["constraints"]["names"]
+    units = summary["constraints"]["units"]
+    for row in summary["vertices"]:
+        slacks = np.array(list(row["slacks"].values()))
+        j = int(np.argmin(slacks))
+        flag = "  <-- violated" if slacks[j] < 0 else ""
+        lines.append(f"{row['vertex']:>6}  {vec(row['f_e']):<34} {slacks[j]:>10.3f}  {names[j]} [{units[j]}]{flag}")
+    lines.append("")
+    p = summary["polytopes"]
+    lines.append(f"{'set':<8} {'volume [' + p['volume_unit'] + ']':>22} {'vertices':>9}  clipped")
+    for key, s in p["sets"].items():
+        lines.append(f"{key:<8} {s['volume']:>22.4g} {s['n_vertices']:>9}  {'yes' if s['clipped'] else 'no'}")
+    cov = p["coverage_of_W_e_d"]
+    lines.append(f"fraction of W_e_d inside W_e: {cov:.3f}" if cov is not None else "fraction of W_e_d inside W_e: n/a")
+    sc = summary["state_checks"]
+    lines.append(f"state: |(E) residual| {sc['equilibrium_residual_max']:.2e} N m, pose error {sc['task_position_error']:.2e} m, "
+                 f"surface error {sc['contact_surface_error']:.2e} m, min eig Kbar {sc['Kbar_min_eig']:.1f}, K_e {sc['K_e_min_eig']:.1f}")
+    if sc["limit_violations"]:
+        lines.append("limit violations: " + "; ".join(sc["limit_violations"]))
+    return "\n".join(lines)

@@ -1,0 +1,1 @@
+"""File I/O at the edges: parse and validate input files, write outputs atomically."""

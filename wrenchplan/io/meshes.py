@@ -1,0 +1,44 @@
+"""Polytope meshes (PLY, STL, GLB) through trimesh."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Iterable, List
+
+import numpy as np
+import trimesh
+
+from ..polytope import Polytope
+
+FORMATS = ("ply", "stl", "glb")
+
+# one colour per set, used in every mesh and figure (RGBA 0-255)
+COLOURS = {
+    "W_e_d": (31, 119, 180, 200),
+    "W_e_tau": (255, 127, 14, 110),
+    "W_e_c": (44, 160, 44, 110),
+    "W_e": (214, 39, 40, 140),
+}
+
+
+def polytope_mesh(poly: Polytope) -> trimesh.Trimesh:
+    """A watertight triangle mesh of a 3D polytope, faces outward, coloured by set name."""
+    mesh = trimesh.Trimesh(vertices=poly.vertices, faces=poly.faces, process=True)
+    colour = COLOURS.get(poly.name.split(":")[0], (128, 128, 128, 160))
+    mesh.visual.face_colors = np.tile(colour, (len(mesh.faces), 1))
+    return mesh
+
+
+def write_polytope_meshes(polys: Iterable[Polytope], folder: Path, formats: Iterable[str] = FORMATS) -> List[str]:
+    """Write each non-empty 3D polytope as ``<name>.<fmt>``; return the file names."""
+    written = []
+    for poly in polys:
+        if poly is None or poly.is_empty or poly.dim != 3 or len(poly.faces) == 0:
+            continue
+        mesh = polytope_mesh(poly)
+        stem = poly.name.replace(":", "_")
+        for fmt in formats:
+            name = f"{stem}.{fmt}"
+            mesh.export(Path(folder) / name, file_type=fmt)
+            written.append(name)
+    return written

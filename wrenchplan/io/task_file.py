@@ -1,0 +1,174 @@
+"""Read a task YAML (``tasks/*.yaml``) into a :class:`~wrenchplan.task_spec.TaskSpec`."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from .. import wrench_set as ws
+from ..errors import InputError
+from ..task_spec import ContactSpec, Margins, SolverOptions, Surface, TaskSpec
+from .schema import Section, load_mapping
+
+KEYS = ("name", "robot", "description", "task", "wrench_set", "support", "contact", "margins", "solver")
+SET_KEYS = {
+    "simplex": ("type", "nominal", "deltas"),
+    "vertices": ("type", "nominal", "vertices"),
+    "box": ("type", "nominal", "half_widths"),
+    "cone": ("type", "nominal", "axis", "max_push", "tangential", "facets"),
+    "samples": ("type", "samples", "weights"),
+}
+
+
+def _orientation(sec: Section):
+    if not sec.has("orientation"):
+        return None
+    o = sec.section("orientation")
+    o.allow(("rpy", "matrix", "quaternion"))
+    if len(o.data) != 1:
+        raise sec.error("orientation", "give exactly one of rpy, matrix, quaternion")
+    if o.has("rpy"):
+        return pin.rpy.rpyToMatrix(*o.array("rpy", (3,)))
+    if o.has("quaternion"):
+        x, y, z, w = o.array("quaternion", (4,), unit=True)
+        return pin.Quaternion(w, x, y, z).toRotationMatrix()
+    R = o.array("matrix", (3, 3))
+    if np.abs(R.T @ R - np.eye(3)).max() > 1e-6 or np.linalg.det(R) < 0:
+        raise o.error("matrix", "is not a rotation matrix")
+    return R
+
+
+def _wrench_set(sec: Section, rows: int):
+    kind = sec.string("type", choices=tuple(SET_KEYS))
+    sec.allow(SET_KEYS[kind])
+    vec = (rows,)
+    if kind == "simplex":
+        result = ws.simplex_set(sec.array("nominal", vec), sec.array("deltas", (None, rows)))
+    elif kind == "vertices":
+        nominal = sec.array("nominal", vec) if sec.has("nominal") else None
+        result = ws.vertex_set(sec.array("vertices", (None, rows)), nominal)
+    elif kind == "box":
+        half = sec.array("half_widths", vec)
+        if np.any(half <= 0):
+            raise sec.error("half_widths", "must all be > 0")
+        result = ws.box_set(sec.array("nominal", vec), half)
+    elif kind == "cone":
+        if rows != 3:
+            raise sec.error("type", "a cone set is for a force task space (task.space: force)")
+        facets = sec.number("facets", 8, integer=True, low=3)
+        result = ws.cone_set(sec.array("nominal", vec), sec.array("axis", (3,), unit=True),
+                             sec.number("max_push"), sec.number("tangential", positive=True), facets)
+    else:
+        samples = sec.array("samples", (None, rows))
+        weights = sec.array("weights", (len(samples),)) if sec.has("weights") else None
+        if weights is not None and (np.any(weights < 0) or weights.sum() <= 0):
+            raise sec.error("weights", "must be >= 0 with a positive sum")
+        why = ws.degeneracy(samples)
+        if why:
+            raise sec.error("samples", "degenerate wrench set: " + why)
+        result = ws.sample_set(samples, weights)
+    why = ws.degeneracy(result.vertices)
+    if why:
+        raise sec.error("type", f"degenerate wrench set ({kind}): " + why)
+    return result
+
+
+def _surface(sec: Section) -> Surface:
+    kind = sec.string("surface", choices=("plane", "bar"))
+    if kind == "plane":
+        sec.allow(("surface", "point", "normal", "u_axis", "u_bounds", "v_bounds", "contact_point"))
+        n = sec.array("normal", (3,), unit=True)
+        u = sec.array("u_axis", (3,), unit=True) if sec.has("u_axis") else None
+        if u is None and (sec.has("u_bounds") or sec.has("v_bounds")):
+            raise sec.error("u_axis", "needed with u_bounds/v_bounds")
+        if u is not None:
+            u = u - (u @ n) * n
+            if np.linalg.norm(u) < 1e-6:
+                raise sec.error("u_axis", "must not be parallel to the normal")
+            u /= np.linalg.norm(u)
+        bounds = []
+        for key in ("u_bounds", "v_bounds"):
+            b = sec.array(key, (2,)) if sec.has(key) else None
+            if b is not None and b[1] <= b[0]:
+                raise sec.error(key, "must be [min, max] with min < max")
+            bounds.append(None if b is None else (float(b[0]), float(b[1])))
+        return Surface("plane", sec.array("point", (3,)), n, None, u, bounds[0], bounds[1])
+    sec.allow(("surface", "point", "end", "contact_point"))
+    a, b = sec.array("point", (3,)), sec.array("end", (3,))
+    if np.linalg.norm(b - a) < 1e-6:
+        raise sec.error("end", "the bar must have a non-zero length")
+    return Surface("bar", a, None, b)
+
+
+def _contact(sec: Section, surface: Surface) -> ContactSpec:
+    ctype = sec.string("type", choices=("bilateral", "friction"))
+    rows = sec.number("rows", 3, integer=True)
+    if rows not in (3, 6):
+        raise sec.error("rows", f"must be 3 (point force) or 6 (grip wrench), got {rows}", ("3", "6"))
+    if sec.has("normal"):
+        normal = sec.array("normal", (3,), unit=True)
+    elif surface.normal is not None:
+        normal = surface.normal
+    elif ctype == "friction":
+        raise sec.error("normal", "a friction contact on a bar needs the inward normal")
+    else:
+        normal = np.array([0.0, 0.0, 1.0])
+    if ctype == "friction":
+        sec.allow(("type", "rows", "mu", "normal", "pyramid_facets"))
+        if rows != 3:
+            raise sec.error("rows", "a friction contact is a point contact: rows must be 3")
+        mu = sec.number("mu", positive=True)
+        facets = sec.number("pyramid_facets", 8, integer=True, low=3)
+        return ContactSpec("friction", 3, normal, mu=mu, pyramid_facets=facets)
+    sec.allow(("type", "rows", "alpha", "alpha_moment", "normal"))
+    alpha = sec.number("alpha", positive=True)
+    alpha_m = sec.number("alpha_moment", positive=True) if rows == 6 else 0.0
+    return ContactSpec("bilateral", rows, normal, alpha=alpha, alpha_moment=alpha_m)
+
+
+def _solver(sec: Section) -> SolverOptions:
+    sec.allow(("seed", "weights", "max_evals", "xtol_rel", "pose_tol", "ik_max_steps", "ik_seeds", "K_a"))
+    w = sec.section("weights", {})
+    w.allow(("tau", "f_c", "geo"))
+    ev = sec.section("max_evals", {})
+    ev.allow(("config", "stiffness"))
+    d = SolverOptions()
+    return SolverOptions(
+        seed=sec.number("seed", d.seed, integer=True, low=0),
+        w_tau=w.number("tau", d.w_tau, low=0), w_fc=w.number("f_c", d.w_fc, low=0), w_geo=w.number("geo", d.w_geo, low=0),
+        max_evals_config=ev.number("config", d.max_evals_config, integer=True, positive=True),
+        max_evals_stiffness=ev.number("stiffness", d.max_evals_stiffness, integer=True, positive=True),
+        xtol_rel=sec.number("xtol_rel", d.xtol_rel, positive=True),
+        pose_tol=sec.number("pose_tol", d.pose_tol, positive=True),
+        ik_max_steps=sec.number("ik_max_steps", d.ik_max_steps, integer=True, positive=True),
+        ik_seeds=sec.number("ik_seeds", d.ik_seeds, integer=True, positive=True),
+        K_a_full=sec.string("K_a", "diagonal", choices=("diagonal", "full")) == "full",
+    )
+
+
+def read_task(path: Path) -> TaskSpec:
+    """Parse and validate a task file; the robot path is relative to the task file."""
+    path = Path(path)
+    sec = Section(load_mapping(path), path)
+    sec.allow(KEYS)
+    robot = (path.parent / sec.string("robot")).resolve()
+    if not robot.is_file():
+        raise sec.error("robot", f"robot spec not found: {robot}")
+    t = sec.section("task")
+    t.allow(("position", "orientation", "space"))
+    rows = 3 if t.string("space", "force", choices=("force", "wrench")) == "force" else 6
+    wset = _wrench_set(sec.section("wrench_set"), rows)
+    s = sec.section("support")
+    surface = _surface(s)
+    cp = s.array("contact_point", (3,)) if s.has("contact_point") else None
+    m = sec.section("margins", {})
+    m.allow(("torque", "contact", "wrench_ball"))
+    margins = Margins(m.number("torque", 0.0, low=0), m.number("contact", 0.0, low=0), m.number("wrench_ball", 0.0, low=0))
+    return TaskSpec(
+        name=sec.string("name", path.stem), robot_file=robot, position=t.array("position", (3,)),
+        orientation=_orientation(t), task_rows=rows, wrench_set=wset, surface=surface,
+        contact=_contact(sec.section("contact"), surface), margins=margins,
+        solver=_solver(sec.section("solver", {})), contact_point=cp, source=str(path),
+    )

@@ -1,0 +1,220 @@
+"""The robot model: a thin wrapper of pinocchio's ``model``/``data`` for equation (E).
+
+Conventions (METHOD.md): ``q = [q_f; q_a]`` in the *pinocchio joint order*, with the index
+arrays :attr:`RobotModel.flex_idx` and :attr:`RobotModel.act_idx` playing the role of the
+selection matrices ``S_f`` and ``S_a``. Wrenches are applied *by the robot on the
+environment*, expressed in the world frame at the frame origin, ``[force; moment]``.
+Jacobians are ``pin.LOCAL_WORLD_ALIGNED`` frame Jacobians.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Sequence, Tuple
+
+import numpy as np
+import pinocchio as pin
+
+from .errors import FrameNotFound, InputError, JointNotFound
+from .robot_spec import RobotSpec
+
+
+def skew(v: np.ndarray) -> np.ndarray:
+    """Cross-product matrix ``[v]x`` with ``[v]x w = v x w``."""
+    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+
+
+@dataclass(frozen=True)
+class GeometricStiffness:
+    """Parts of ``K_geo`` (thesis 3.16, METHOD.md sign convention), each ``(n, n)`` [N m/rad].
+
+    ``gravity = dg/dq``, ``contact = d(J_c^T f_c)/dq``, ``task = d(J_e^T f_e)/dq`` with the
+    forces held fixed in the world frame.
+    """
+
+    gravity: np.ndarray
+    contact: np.ndarray
+    task: np.ndarray
+
+    @property
+    def total(self) -> np.ndarray:
+        return self.gravity + self.contact + self.task
+
+
+class RobotModel:
+    """Pinocchio model of the robot plus the spec's partition of joints and frames."""
+
+    def __init__(self, spec: RobotSpec) -> None:
+        self.spec = spec
+        try:
+            self.model = pin.buildModelFromUrdf(str(spec.urdf))
+        except Exception as exc:  # pinocchio raises ValueError/RuntimeError on bad XML
+            raise InputError(f"pinocchio cannot load the URDF: {exc}", spec.source, "urdf")
+        self.data = self.model.createData()
+        m = self.model
+        if m.nq != m.nv:
+            raise InputError(
+                "only 1-DoF revolute or prismatic joints are supported (nq != nv)",
+                spec.source,
+                "urdf",
+            )
+        joint_names = list(m.names)[1:]
+        for key, names in (("flexible_joints", spec.flexible_joints), ("actuated_joints", spec.actuated_joints)):
+            for name in names:
+                if name not in joint_names:
+                    raise JointNotFound(name, joint_names, spec.source, key)
+        overlap = set(spec.flexible_joints) & set(spec.actuated_joints)
+        if overlap:
+            raise InputError(f"joints both flexible and actuated: {sorted(overlap)}", spec.source, "actuated_joints")
+        missing = [n for n in joint_names if n not in spec.flexible_joints and n not in spec.actuated_joints]
+        if missing:
+            raise InputError(
+                f"joints neither flexible nor actuated: {missing}", spec.source, "actuated_joints"
+            )
+        self.joint_names: Tuple[str, ...] = tuple(joint_names)
+        self.flex_idx = np.array([m.joints[m.getJointId(n)].idx_v for n in spec.flexible_joints], dtype=int)
+        self.act_idx = np.array([m.joints[m.getJointId(n)].idx_v for n in spec.actuated_joints], dtype=int)
+        self.nv = m.nv
+        self.n_f = len(self.flex_idx)
+        self.n_a = len(self.act_idx)
+        if spec.K_f.shape != (self.n_f, self.n_f):
+            raise InputError(f"K_f must be {self.n_f}x{self.n_f}, got {spec.K_f.shape}", spec.source, "K_f")
+        if self.n_f and np.any(np.linalg.eigvalsh(0.5 * (spec.K_f + spec.K_f.T)) <= 0):
+            raise InputError("K_f must be positive definite", spec.source, "K_f")
+        self.support_frame = self.frame_id(spec.support_frame, "support_frame")
+        self.task_frame = self.frame_id(spec.task_frame, "task_frame")
+        self._init_limits()
+
+    # ------------------------------------------------------------------ set-up
+    def frame_id(self, name: str, key: str = "frame") -> int:
+        """Frame id of ``name``, checked with ``model.existFrame``."""
+        if not self.model.existFrame(name):
+            raise FrameNotFound(name, [f.name for f in self.model.frames], self.spec.source, key)
+        return self.model.getFrameId(name)
+
+    def _init_limits(self) -> None:
+        m, spec = self.model, self.spec
+        lower = np.array(m.lowerPositionLimit, dtype=float)
+        upper = np.array(m.upperPositionLimit, dtype=float)
+        for name, (lo, hi) in spec.position_limits.items():
+            if name not in self.joint_names:
+                raise JointNotFound(name, self.joint_names, spec.source, "position_limits")
+            i = m.joints[m.getJointId(name)].idx_q
+            lower[i], upper[i] = lo, hi
+        effort = np.array(m.effortLimit, dtype=float)[self.act_idx]
+        tau_min, tau_max = -effort.copy(), effort.copy()
+        for name, (lo, hi) in spec.torque_limits.items():
+            if name not in spec.actuated_joints:
+                raise JointNotFound(name, spec.actuated_joints, spec.source, "torque_limits")
+            k = spec.actuated_joints.index(name)
+            tau_min[k], tau_max[k] = lo, hi
+        if np.any(tau_max <= tau_min):
+            bad = [spec.actuated_joints[k] for k in np.flatnonzero(tau_max <= tau_min)]
+            raise InputError(f"torque limits empty (max <= min) for {bad}", spec.source, "torque_limits")
+        for arr in (lower, upper, tau_min, tau_max):
+            arr.setflags(write=False)
+        self.q_lower, self.q_upper = lower, upper
+        self.tau_min, self.tau_max = tau_min, tau_max
+
+    @property
+    def torque_units(self) -> Tuple[str, ...]:
+        """``"N m"`` for revolute, ``"N"`` for prismatic actuated joints."""
+        m = self.model
+        units = []
+        for name in self.spec.actuated_joints:
+            short = m.joints[m.getJointId(name)].shortname()
+            units.append("N" if "Prismatic" in short else "N m")
+        return tuple(units)
+
+    @property
+    def tau_lim(self) -> np.ndarray:
+        """Half range ``(tau_max - tau_min)/2`` of each actuated joint [N m] (thesis 3.30)."""
+        return 0.5 * (self.tau_max - self.tau_min)
+
+    @property
+    def K_a_bounds(self) -> Tuple[np.ndarray, np.ndarray]:
+        """Default diagonal bounds of ``K_a`` (3.34e), proportional to ``tau_lim`` [N m/rad]."""
+        return self.spec.K_a_min_per_tau_lim * self.tau_lim, self.spec.K_a_max_per_tau_lim * self.tau_lim
+
+    def K_f_full(self) -> np.ndarray:
+        """``S_f K_f S_f^T`` as an ``(n, n)`` matrix."""
+        out = np.zeros((self.nv, self.nv))
+        out[np.ix_(self.flex_idx, self.flex_idx)] = self.spec.K_f
+        return out
+
+    def embed_actuated(self, K_a: np.ndarray) -> np.ndarray:
+        """``S_a K_a S_a^T`` as an ``(n, n)`` matrix."""
+        out = np.zeros((self.nv, self.nv))
+        out[np.ix_(self.act_idx, self.act_idx)] = K_a
+        return out
+
+    def neutral(self) -> np.ndarray:
+        """A configuration inside the limits: ``pin.neutral`` clipped to them."""
+        return np.clip(pin.neutral(self.model), self.q_lower, self.q_upper)
+
+    # --------------------------------------------------------------- kinematics
+    def placement(self, q: np.ndarray, frame: int) -> pin.SE3:
+        """``oMf``: pose of ``frame`` in the world at ``q``."""
+        pin.framesForwardKinematics(self.model, self.data, q)
+        return self.data.oMf[frame].copy()
+
+    def jacobian(self, q: np.ndarray, frame: int, rows: int = 6) -> np.ndarray:
+        """World-aligned frame Jacobian ``(rows, n)``: 3 rows (point velocity) or 6."""
+        J = pin.computeFrameJacobian(self.model, self.data, q, frame, pin.LOCAL_WORLD_ALIGNED)
+        return np.array(J[:rows])
+
+    def gravity(self, q: np.ndarray) -> np.ndarray:
+        """Generalized gravity ``g(q)`` [N m] (pinocchio ``computeGeneralizedGravity``)."""
+        return np.array(pin.computeGeneralizedGravity(self.model, self.data, q))
+
+    # ------------------------------------------------------------------ statics
+    def static_torque(self, q: np.ndarray, wrenches: Sequence[Tuple[int, np.ndarray]]) -> np.ndarray:
+        """``g(q) + S_f K_f q_f + sum_i J_i(q)^T w_i``: the left-hand side of (E) [N m].
+
+        ``wrenches`` are ``(frame id, w)`` with ``w`` of length 3 (force) or 6
+        (``[force; moment]``), applied by the robot, world frame, at the frame origin.
+        """
+        tau = self.gravity(q)
+        tau[self.flex_idx] += self.spec.K_f @ q[self.flex_idx]
+        for frame, w in wrenches:
+            w = np.asarray(w, dtype=float)
+            tau += self.jacobian(q, frame, len(w)).T @ w
+        return tau
+
+    def geometric_stiffness(
+        self, q: np.ndarray, f_c: np.ndarray | None, f_e: np.ndarray | None
+    ) -> GeometricStiffness:
+        """``K_geo`` parts with the wrenches fixed in the world (METHOD.md, thesis 3.16).
+
+        Pinocchio's ``computeStaticTorqueDerivatives`` differentiates ``J^T phi`` with the
+        local spatial force ``phi`` following the body. For a wrench ``w = [f; m]`` fixed in the
+        world, ``phi = R^T w`` and ``d(R^T v)/dq = R^T [v]x J_w`` adds
+        ``J_lin^T [f]x J_ang + J_ang^T [m]x J_ang`` (LWA Jacobian blocks).
+        """
+        m, d = self.model, self.data
+        Kg = np.array(pin.computeGeneralizedGravityDerivatives(m, d, q))
+        parts = []
+        for frame, w in ((self.support_frame, f_c), (self.task_frame, f_e)):
+            if w is None or not np.any(w):
+                parts.append(np.zeros((self.nv, self.nv)))
+                continue
+            w6 = np.zeros(6)
+            w6[: len(w)] = w
+            parts.append(self._world_wrench_stiffness(q, frame, w6, Kg))
+        return GeometricStiffness(Kg, parts[0], parts[1])
+
+    def _world_wrench_stiffness(self, q, frame, w6, Kg) -> np.ndarray:
+        m, d = self.model, self.data
+        pin.framesForwardKinematics(m, d, q)
+        fr = m.frames[frame]
+        R = d.oMf[frame].rotation
+        local = pin.Force(R.T @ w6[:3], R.T @ w6[3:])
+        fext = pin.StdVec_Force()
+        for _ in range(m.njoints):
+            fext.append(pin.Force.Zero())
+        # the environment pushes on the robot with -w; pinocchio's tau = g - sum J^T fext
+        fext[fr.parentJoint] = -(fr.placement.act(local))
+        dtau = np.array(pin.computeStaticTorqueDerivatives(m, d, q, fext)) - Kg
+        J = self.jacobian(q, frame, 6)
+        Jl, Ja = J[:3], J[3:]
+        return dtau + Jl.T @ skew(w6[:3]) @ Ja + Ja.T @ skew(w6[3:]) @ Ja

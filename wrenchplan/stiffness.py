@@ -1,0 +1,104 @@
+"""Quasi-static stiffness analysis under the support contact (thesis 3.14-3.28, METHOD.md).
+
+Pure linear algebra on arrays. With ``Kbar dq + J_c^T df_c + J_e^T df_e = S_a tau'``,
+``J_c dq = 0`` (support held) and ``J_e dq = 0`` (tool held by the wrench feedback), the
+least ``D^-1``-weighted ``tau'`` makes ``tau_a`` and ``f_c`` affine in ``f_e``::
+
+    tau_a = tau_a* + B_tau (f_e - f_e*),     f_c = f_c* + B_c (f_e - f_e*).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Optional
+
+import numpy as np
+
+from .errors import NumericalError
+
+
+def effective_stiffness(K_f_full: np.ndarray, K_a_full: np.ndarray, K_geo: np.ndarray) -> np.ndarray:
+    """``Kbar = S_f K_f S_f^T + S_a K_a S_a^T + K_geo`` (3.15), ``(n, n)`` [N m/rad]."""
+    return K_f_full + K_a_full + K_geo
+
+
+@dataclass(frozen=True)
+class StiffnessMaps:
+    """The matrices of the stiffness analysis at one state.
+
+    Attributes:
+        Kbar: effective stiffness (3.15), ``(n, n)``.
+        N_c: ``I - J_c^T (J_c Kbar^-1 J_c^T)^-1 J_c Kbar^-1`` (3.19), ``(n, n)``.
+        Lambda: task compliance ``J_e Kbar^-1 N_c J_e^T``, ``(n_e, n_e)`` [rad/(N m)]-like.
+        K_e: task-space stiffness ``Lambda^-1`` (3.28), ``(n_e, n_e)``.
+        S: ``J_e Kbar^-1 N_c S_a``, ``(n_e, n_a)``.
+        S_pinv: ``D S^T (S D S^T)^-1``, ``(n_a, n_e)`` (3.30).
+        B_q: ``dq`` per unit ``df_e``, ``(n, n_e)``.
+        B_tau: ``tau_a`` per unit ``df_e`` (3.21/3.36), ``(n_a, n_e)``.
+        B_c: ``f_c`` per unit ``df_e`` (3.24/3.37), ``(n_c, n_e)``; ``None`` without contact.
+    """
+
+    Kbar: np.ndarray
+    N_c: np.ndarray
+    Lambda: np.ndarray
+    K_e: np.ndarray
+    S: np.ndarray
+    S_pinv: np.ndarray
+    B_q: np.ndarray
+    B_tau: np.ndarray
+    B_c: Optional[np.ndarray]
+
+    def __post_init__(self) -> None:
+        for value in self.__dict__.values():
+            if isinstance(value, np.ndarray):
+                value.setflags(write=False)
+
+
+def _solve(A: np.ndarray, B: np.ndarray, what: str) -> np.ndarray:
+    cond = np.linalg.cond(A)
+    if not np.isfinite(cond) or cond > 1e13:
+        raise NumericalError(f"{what} is singular (condition number {cond:.3g})")
+    return np.linalg.solve(A, B)
+
+
+def compute_stiffness_maps(
+    Kbar: np.ndarray,
+    J_e: np.ndarray,
+    act_idx: np.ndarray,
+    K_a: np.ndarray,
+    tau_lim: np.ndarray,
+    J_c: Optional[np.ndarray] = None,
+) -> StiffnessMaps:
+    """Stiffness maps of METHOD.md "Polytope mappings" (thesis 3.17-3.28, 3.32).
+
+    Args:
+        Kbar: effective stiffness ``(n, n)``.
+        J_e: task Jacobian rows ``(n_e, n)``.
+        act_idx: indices of the actuated joints in ``q`` (``S_a``).
+        K_a: active stiffness ``(n_a, n_a)``.
+        tau_lim: torque half ranges ``(n_a,)`` (the weight ``D``).
+        J_c: support Jacobian rows ``(n_c, n)``, or ``None`` for no support contact.
+    """
+    n = Kbar.shape[0]
+    Kinv = _solve(Kbar, np.eye(n), "Kbar")
+    Sa = np.zeros((n, len(act_idx)))
+    Sa[act_idx, np.arange(len(act_idx))] = 1.0
+    if J_c is None:
+        N_c = np.eye(n)
+        G = None
+    else:
+        Mc = J_c @ Kinv @ J_c.T
+        G = _solve(Mc, J_c @ Kinv, "J_c Kbar^-1 J_c^T")  # (n_c, n)
+        N_c = np.eye(n) - J_c.T @ G
+    KN = Kinv @ N_c
+    Lam = J_e @ KN @ J_e.T
+    K_e = _solve(Lam, np.eye(Lam.shape[0]), "J_e Kbar^-1 N_c J_e^T (task compliance)")
+    S = J_e @ KN @ Sa
+    D = np.diag(tau_lim)
+    SDS = S @ D @ S.T
+    S_pinv = D @ S.T @ _solve(SDS, np.eye(SDS.shape[0]), "S D S^T (actuation cannot reach every task direction)")
+    drive = Sa @ S_pinv @ Lam - J_e.T  # (n, n_e): S_a tau' - J_e^T df_e per unit df_e
+    B_q = KN @ drive
+    B_tau = -K_a @ B_q[act_idx] + S_pinv @ Lam
+    B_c = None if G is None else G @ drive
+    return StiffnessMaps(Kbar, N_c, Lam, K_e, S, S_pinv, B_q, B_tau, B_c)

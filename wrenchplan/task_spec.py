@@ -1,0 +1,167 @@
+"""Task specification: pose, desired wrench set, supporting surface, contact model, margins."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Optional, Tuple
+
+import numpy as np
+
+
+def _frozen(arr) -> Optional[np.ndarray]:
+    if arr is None:
+        return None
+    out = np.array(arr, dtype=float)
+    out.setflags(write=False)
+    return out
+
+
+@dataclass(frozen=True)
+class ContactSpec:
+    """Contact model of the support hand (thesis 3.5/3.6).
+
+    Attributes:
+        type: ``"bilateral"`` (box ``|f_c|_inf <= alpha``) or ``"friction"`` (cone, ``mu``).
+        rows: 3 (point force) or 6 (grip wrench ``[force; moment]``).
+        normal: inward unit normal ``n_c`` (robot -> surface), world frame.
+        alpha: force bound of the box [N].
+        alpha_moment: moment bound of the box for 6-row grips [N m].
+        mu: friction coefficient [-].
+        pyramid_facets: facets of the inscribed pyramid used for meshes and volumes.
+    """
+
+    type: str
+    rows: int
+    normal: np.ndarray
+    alpha: float = 0.0
+    alpha_moment: float = 0.0
+    mu: float = 0.0
+    pyramid_facets: int = 8
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "normal", _frozen(self.normal))
+
+
+@dataclass(frozen=True)
+class Surface:
+    """Supporting surface ``X_c``: a plane region (a wall) or a segment (a bar or pipe).
+
+    Attributes:
+        kind: ``"plane"`` or ``"bar"``.
+        point: a point of the plane, or the start of the segment [m].
+        normal: plane normal pointing from the robot into the surface (``"plane"``).
+        end: end of the segment [m] (``"bar"``).
+        u_axis: in-plane axis for the rectangular bounds (``"plane"``).
+        u_bounds, v_bounds: bounds along ``u_axis`` and ``normal x u_axis`` [m], or ``None``.
+    """
+
+    kind: str
+    point: np.ndarray
+    normal: Optional[np.ndarray] = None
+    end: Optional[np.ndarray] = None
+    u_axis: Optional[np.ndarray] = None
+    u_bounds: Optional[Tuple[float, float]] = None
+    v_bounds: Optional[Tuple[float, float]] = None
+
+    def __post_init__(self) -> None:
+        for name in ("point", "normal", "end", "u_axis"):
+            object.__setattr__(self, name, _frozen(getattr(self, name)))
+
+    @property
+    def v_axis(self) -> Optional[np.ndarray]:
+        if self.normal is None or self.u_axis is None:
+            return None
+        return np.cross(self.normal, self.u_axis)
+
+
+@dataclass(frozen=True)
+class Margins:
+    """Safety margins of the inclusion check (3.22, 3.25).
+
+    Attributes:
+        torque: subtracted from every torque limit [N m].
+        contact: required slack of the contact constraints [N].
+        wrench_ball: radius ``eps`` of the ball added to ``W_e^d`` [N] (and [N m] for moments).
+    """
+
+    torque: float = 0.0
+    contact: float = 0.0
+    wrench_ball: float = 0.0
+
+
+@dataclass(frozen=True)
+class WrenchSet:
+    """Desired task wrench set ``W_e^d`` (3.4) as absolute vertices ``(N, n_e)``.
+
+    Attributes:
+        vertices: absolute wrenches applied by the tool [N] / [N m].
+        nominal: ``f_e*``.
+        kind: how it was given (``simplex``, ``vertices``, ``box``, ``cone``, ``samples``).
+    """
+
+    vertices: np.ndarray
+    nominal: np.ndarray
+    kind: str
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "vertices", _frozen(self.vertices))
+        object.__setattr__(self, "nominal", _frozen(self.nominal))
+
+    @property
+    def dim(self) -> int:
+        return self.vertices.shape[1]
+
+
+@dataclass(frozen=True)
+class SolverOptions:
+    """Weights, tolerances and budgets of the solve pipeline (thesis 3.33, 3.34, 3.38)."""
+
+    seed: int = 0
+    w_tau: float = 1.0
+    w_fc: float = 0.1
+    w_geo: float = 1e-6
+    max_evals_config: int = 3000
+    max_evals_stiffness: int = 2000
+    xtol_rel: float = 1e-6
+    pose_tol: float = 1e-4
+    ik_max_steps: int = 4000
+    ik_seeds: int = 6
+    K_a_full: bool = False
+
+
+@dataclass(frozen=True)
+class TaskSpec:
+    """A task: where the tool must be, which wrenches it must exert, what supports the robot.
+
+    Attributes:
+        name: task name.
+        robot_file: robot spec YAML.
+        position: desired tool position ``xi_e^d`` [m].
+        orientation: desired tool rotation matrix, or ``None`` (position only).
+        task_rows: 3 (force) or 6 (wrench) task space.
+        wrench_set: ``W_e^d``.
+        surface: supporting surface ``X_c``.
+        contact: contact model.
+        margins: inclusion margins.
+        solver: solve options.
+        contact_point: preferred contact point for the IK, or ``None``.
+        source: the task file.
+    """
+
+    name: str
+    robot_file: Path
+    position: np.ndarray
+    orientation: Optional[np.ndarray]
+    task_rows: int
+    wrench_set: WrenchSet
+    surface: Surface
+    contact: ContactSpec
+    margins: Margins = field(default_factory=Margins)
+    solver: SolverOptions = field(default_factory=SolverOptions)
+    contact_point: Optional[np.ndarray] = None
+    source: str = "<task>"
+
+    def __post_init__(self) -> None:
+        for name in ("position", "orientation", "contact_point"):
+            object.__setattr__(self, name, _frozen(getattr(self, name)))
