@@ -49,6 +49,27 @@ class StateAnalysis:
     check: FeasibilityCheck
     with_contact: bool
 
+    def state_problems(self, pose_tol: float = 1e-4, residual_tol: float = 1e-3) -> tuple:
+        """Why the state is not a valid plan besides the vertex slacks (METHOD.md, "What a
+        plan must survive"): (E) residual [N m], pose and surface errors [m], limits,
+        ``Kbar`` and ``K_e`` not positive definite. Empty when it is valid."""
+        out = list(self.limit_violations)
+        r = float(np.abs(self.equilibrium_residual).max())
+        if r > residual_tol:
+            out.append(f"equilibrium (E) residual {r:.3g} N m > {residual_tol:g}")
+        e = float(np.linalg.norm(self.task_position_error))
+        if e > pose_tol:
+            out.append(f"tool position error {e:.3g} m > {pose_tol:g}")
+        if self.task_orientation_error is not None and np.linalg.norm(self.task_orientation_error) > 1e3 * pose_tol:
+            out.append(f"tool orientation error {np.linalg.norm(self.task_orientation_error):.3g} rad")
+        if self.with_contact and self.contact_error > pose_tol:
+            out.append(f"support point {self.contact_error:.3g} m off the surface")
+        if self.Kbar_min_eig <= 0:
+            out.append(f"Kbar not positive definite (min eigenvalue {self.Kbar_min_eig:.3g})")
+        if self.K_e_min_eig <= 0:
+            out.append(f"K_e not positive definite (min eigenvalue {self.K_e_min_eig:.3g})")
+        return tuple(out)
+
     @property
     def Kbar_min_eig(self) -> float:
         """Smallest eigenvalue of the symmetric part of ``Kbar`` (stability, 3.34b)."""

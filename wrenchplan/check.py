@@ -9,6 +9,7 @@ from typing import Dict
 import numpy as np
 
 from .analysis import StateAnalysis, analyze_state, polytopes_of
+from .errors import InputError, NumericalError
 from .io.robot_file import read_robot_spec
 from .io.state_file import read_state
 from .io.task_file import read_task
@@ -69,4 +70,7 @@ def check_files(task_path: Path, state_path: Path, with_contact: bool = True) ->
     """``wrenchplan check-polytope TASK STATE``."""
     task, model = load_task_and_model(task_path)
     state = read_state(Path(state_path), model, task.contact.rows)
-    return check_state(model, task, state, with_contact)
+    try:
+        return check_state(model, task, state, with_contact)
+    except NumericalError as exc:
+        raise InputError(f"{exc} at this state", state_path, "K_a") from None

@@ -123,7 +123,8 @@ class RobotModel:
         units = []
         for name in self.spec.actuated_joints:
             short = m.joints[m.getJointId(name)].shortname()
-            units.append("N" if "Prismatic" in short else "N m")
+            prismatic = short in ("JointModelPX", "JointModelPY", "JointModelPZ") or "Prismatic" in short
+            units.append("N" if prismatic else "N m")
         return tuple(units)
 
     @property

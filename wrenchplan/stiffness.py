@@ -54,11 +54,19 @@ class StiffnessMaps:
                 value.setflags(write=False)
 
 
-def _solve(A: np.ndarray, B: np.ndarray, what: str) -> np.ndarray:
-    cond = np.linalg.cond(A)
-    if not np.isfinite(cond) or cond > 1e13:
-        raise NumericalError(f"{what} is singular (condition number {cond:.3g})")
-    return np.linalg.solve(A, B)
+def _solve(A: np.ndarray, B: np.ndarray, what: str, check: bool = True) -> np.ndarray:
+    """``A^-1 B``; singular (or, with ``check``, condition number > 1e13) raises."""
+    if check:
+        cond = np.linalg.cond(A)
+        if not np.isfinite(cond) or cond > 1e13:
+            raise NumericalError(f"{what} is singular (condition number {cond:.3g})")
+    try:
+        X = np.linalg.solve(A, B)
+    except np.linalg.LinAlgError:
+        raise NumericalError(f"{what} is singular") from None
+    if not np.all(np.isfinite(X)):
+        raise NumericalError(f"{what} is singular")
+    return X
 
 
 def compute_stiffness_maps(
@@ -68,6 +76,7 @@ def compute_stiffness_maps(
     K_a: np.ndarray,
     tau_lim: np.ndarray,
     J_c: Optional[np.ndarray] = None,
+    check: bool = True,
 ) -> StiffnessMaps:
     """Stiffness maps of METHOD.md "Polytope mappings" (thesis 3.17-3.28, 3.32).
 
@@ -78,9 +87,10 @@ def compute_stiffness_maps(
         K_a: active stiffness ``(n_a, n_a)``.
         tau_lim: torque half ranges ``(n_a,)`` (the weight ``D``).
         J_c: support Jacobian rows ``(n_c, n)``, or ``None`` for no support contact.
+        check: test condition numbers (off inside optimisers: only exact singularity raises).
     """
     n = Kbar.shape[0]
-    Kinv = _solve(Kbar, np.eye(n), "Kbar")
+    Kinv = _solve(Kbar, np.eye(n), "Kbar", check)
     Sa = np.zeros((n, len(act_idx)))
     Sa[act_idx, np.arange(len(act_idx))] = 1.0
     if J_c is None:
@@ -88,15 +98,15 @@ def compute_stiffness_maps(
         G = None
     else:
         Mc = J_c @ Kinv @ J_c.T
-        G = _solve(Mc, J_c @ Kinv, "J_c Kbar^-1 J_c^T")  # (n_c, n)
+        G = _solve(Mc, J_c @ Kinv, "J_c Kbar^-1 J_c^T", check)  # (n_c, n)
         N_c = np.eye(n) - J_c.T @ G
     KN = Kinv @ N_c
     Lam = J_e @ KN @ J_e.T
-    K_e = _solve(Lam, np.eye(Lam.shape[0]), "J_e Kbar^-1 N_c J_e^T (task compliance)")
+    K_e = _solve(Lam, np.eye(Lam.shape[0]), "J_e Kbar^-1 N_c J_e^T (task compliance)", check)
     S = J_e @ KN @ Sa
     D = np.diag(tau_lim)
     SDS = S @ D @ S.T
-    S_pinv = D @ S.T @ _solve(SDS, np.eye(SDS.shape[0]), "S D S^T (actuation cannot reach every task direction)")
+    S_pinv = D @ S.T @ _solve(SDS, np.eye(SDS.shape[0]), "S D S^T (actuation cannot reach every task direction)", check)
     drive = Sa @ S_pinv @ Lam - J_e.T  # (n, n_e): S_a tau' - J_e^T df_e per unit df_e
     B_q = KN @ drive
     B_tau = -K_a @ B_q[act_idx] + S_pinv @ Lam

@@ -53,7 +53,7 @@ class Surface:
         normal: plane normal pointing from the robot into the surface (``"plane"``).
         end: end of the segment [m] (``"bar"``).
         u_axis: in-plane axis for the rectangular bounds (``"plane"``).
-        u_bounds, v_bounds: bounds along ``u_axis`` and ``normal x u_axis`` [m], or ``None``.
+        u_bounds, v_bounds: bounds along ``u_axis`` and ``v_axis = normal x u_axis`` [m], or ``None``.
     """
 
     kind: str
@@ -64,15 +64,13 @@ class Surface:
     u_bounds: Optional[Tuple[float, float]] = None
     v_bounds: Optional[Tuple[float, float]] = None
 
+    v_axis: Optional[np.ndarray] = field(default=None, init=False)
+
     def __post_init__(self) -> None:
         for name in ("point", "normal", "end", "u_axis"):
             object.__setattr__(self, name, _frozen(getattr(self, name)))
-
-    @property
-    def v_axis(self) -> Optional[np.ndarray]:
-        if self.normal is None or self.u_axis is None:
-            return None
-        return np.cross(self.normal, self.u_axis)
+        if self.normal is not None and self.u_axis is not None:
+            object.__setattr__(self, "v_axis", _frozen(np.cross(self.normal, self.u_axis)))
 
 
 @dataclass(frozen=True)
@@ -119,15 +117,17 @@ class SolverOptions:
 
     seed: int = 0
     w_tau: float = 1.0
-    w_fc: float = 0.1
+    w_fc: float = 1.0
     w_geo: float = 1e-6
     max_evals_config: int = 3000
-    max_evals_stiffness: int = 2000
-    xtol_rel: float = 1e-6
+    max_evals_stiffness: int = 1500
+    xtol_rel: float = 1e-4
+    ftol_rel: float = 1e-6
     pose_tol: float = 1e-4
     ik_max_steps: int = 4000
     ik_seeds: int = 6
     K_a_full: bool = False
+    restoration_rounds: int = 2
 
 
 @dataclass(frozen=True)

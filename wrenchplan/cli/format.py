@@ -38,6 +38,6 @@ def check_table(summary: dict) -> str:
     sc = summary["state_checks"]
     lines.append(f"state: |(E) residual| {sc['equilibrium_residual_max']:.2e} N m, pose error {sc['task_position_error']:.2e} m, "
                  f"surface error {sc['contact_surface_error']:.2e} m, min eig Kbar {sc['Kbar_min_eig']:.1f}, K_e {sc['K_e_min_eig']:.1f}")
-    if sc["limit_violations"]:
-        lines.append("limit violations: " + "; ".join(sc["limit_violations"]))
+    if summary["state_problems"]:
+        lines.append("NOT A VALID PLAN: " + "; ".join(summary["state_problems"]))
     return "\n".join(lines)

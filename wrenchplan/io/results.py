@@ -62,6 +62,8 @@ def polytope_summary(pc: PolytopeCheck) -> dict:
 def check_summary(pc: PolytopeCheck) -> dict:
     """Everything ``check.json`` holds."""
     a, c = pc.analysis, pc.analysis.check
+    problems = a.state_problems(pc.task.solver.pose_tol)
+    feasible = c.feasible and not problems
     table = []
     for i, v in enumerate(c.vertices):
         row = {"vertex": i, "f_e": v, "tau_a": c.tau_a[i], "slacks": dict(zip(c.names, c.slacks[i]))}
@@ -74,8 +76,10 @@ def check_summary(pc: PolytopeCheck) -> dict:
         "robot": pc.model.spec.name,
         "with_contact": a.with_contact,
         "contact": {"type": pc.task.contact.type, "rows": pc.task.contact.rows},
-        "verdict": "feasible" if c.feasible else "infeasible",
-        "feasible": c.feasible,
+        "verdict": "feasible" if feasible else "infeasible",
+        "feasible": feasible,
+        "wrench_set_fits": c.feasible,
+        "state_problems": list(problems),
         "min_slack": c.min_slack,
         "min_slack_by_kind": c.min_slack_by_kind(),
         "binding": c.binding,

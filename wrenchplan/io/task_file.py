@@ -8,7 +8,6 @@ import numpy as np
 import pinocchio as pin
 
 from .. import wrench_set as ws
-from ..errors import InputError
 from ..task_spec import ContactSpec, Margins, SolverOptions, Surface, TaskSpec
 from .schema import Section, load_mapping
 
@@ -71,7 +70,8 @@ def _wrench_set(sec: Section, rows: int):
         result = ws.sample_set(samples, weights)
     why = ws.degeneracy(result.vertices)
     if why:
-        raise sec.error("type", f"degenerate wrench set ({kind}): " + why)
+        key = {"simplex": "deltas", "vertices": "vertices", "box": "half_widths", "cone": "tangential", "samples": "samples"}[kind]
+        raise sec.error(key, f"degenerate wrench set ({kind}): " + why)
     return result
 
 

@@ -1,0 +1,32 @@
+# Thesis Table 3.3, scenario III (frictional contact, mu = 0.3; drilling cone). Converted to the wrenchplan convention:
+# wrenches are applied BY the robot ON the environment (world frame). The thesis's f_e is the
+# force ON the robot, so every f_e* and df_e^i below is the thesis value with its sign flipped.
+# Support wall at x = -0.7 m (inward normal -x); task wall at x = 1.0 m.
+name: friction_III
+description: 'Thesis Table 3.3 scenario III: frictional contact, mu = 0.3; drilling cone'
+robot: ../robots/dual_panda.yaml
+task:
+  position: [1.0, 0.0, 1.6]
+  space: force
+wrench_set:
+  type: simplex
+  nominal: [10, 0.0, 0.0]
+  deltas:
+  - [0.0, 0.0, 0.0]
+  - [40, -3, -5.2]
+  - [40, 3, -5.2]
+  - [40, -3, 5.2]
+  - [40, 3, 5.2]
+  - [40, -6, 0.0]
+  - [40, 6, 0.0]
+support:
+  surface: plane
+  point: [-0.7, 0.0, 1.5]
+  normal: [-1.0, 0.0, 0.0]
+  u_axis: [0.0, 1.0, 0.0]
+  u_bounds: [-0.5, 0.5]
+  v_bounds: [-0.4, 0.4]
+  contact_point: [-0.7, 0.0, 1.5]
+contact: {type: friction, rows: 3, mu: 0.3, pyramid_facets: 8}
+margins: {torque: 0.5, contact: 2.0, wrench_ball: 1.0}
+solver: {seed: 0}

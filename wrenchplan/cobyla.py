@@ -1,0 +1,123 @@
+"""NLopt COBYLA behind one small function: the only module that imports nlopt.
+
+nlopt's exceptions are re-raised as :class:`~wrenchplan.errors.SolverError`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable, Optional
+
+import nlopt
+import numpy as np
+
+from .errors import SolverError
+
+STATUS = {
+    nlopt.SUCCESS: "success", nlopt.STOPVAL_REACHED: "stopval reached",
+    nlopt.FTOL_REACHED: "ftol reached", nlopt.XTOL_REACHED: "xtol reached",
+    nlopt.MAXEVAL_REACHED: "evaluation budget reached", nlopt.MAXTIME_REACHED: "time budget reached",
+    nlopt.ROUNDOFF_LIMITED: "roundoff limited", nlopt.FORCED_STOP: "forced stop",
+}
+
+
+@dataclass(frozen=True)
+class CobylaResult:
+    """Outcome of a COBYLA run.
+
+    Attributes:
+        x: best point found.
+        cost: cost at ``x``.
+        max_violation: largest constraint violation at ``x`` (0 when feasible).
+        evaluations: cost evaluations used.
+        status: nlopt's stopping reason, in words.
+    """
+
+    x: np.ndarray
+    cost: float
+    max_violation: float
+    evaluations: int
+    status: str
+
+
+def minimize_cobyla(
+    cost: Callable[[np.ndarray], float],
+    x0: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    inequalities: Optional[Callable[[np.ndarray], np.ndarray]] = None,
+    equalities: Optional[Callable[[np.ndarray], np.ndarray]] = None,
+    n_ineq: int = 0,
+    n_eq: int = 0,
+    ineq_tol: float = 1e-8,
+    eq_tol: float = 1e-6,
+    xtol_rel: float = 1e-6,
+    ftol_rel: float = 0.0,
+    max_evals: int = 1000,
+    initial_step: Optional[np.ndarray] = None,
+    progress: Optional[Callable[[int, float, float], None]] = None,
+) -> CobylaResult:
+    """Minimise ``cost(x)`` s.t. ``inequalities(x) <= 0``, ``equalities(x) = 0``, bounds.
+
+    Constraint functions return vectors (``n_ineq``/``n_eq`` long); scale them so that a
+    unit violation means the same everywhere. The returned point is the best one evaluated
+    (feasible within the tolerances first, then lowest cost), not nlopt's last iterate.
+    """
+    n = len(x0)
+    opt = nlopt.opt(nlopt.LN_COBYLA, n)
+    opt.set_lower_bounds(np.asarray(lower, dtype=float))
+    opt.set_upper_bounds(np.asarray(upper, dtype=float))
+    evals = [0]
+    best = {"x": np.array(x0, dtype=float), "cost": np.inf, "viol": np.inf}
+
+    def violation(x):
+        v = 0.0
+        if inequalities is not None and n_ineq:
+            v = max(v, float(np.max(inequalities(x), initial=0.0)))
+        if equalities is not None and n_eq:
+            v = max(v, float(np.max(np.abs(equalities(x)) - eq_tol, initial=0.0)))
+        return v
+
+    def track(x, c):
+        """Keep the best point seen: feasible first, then lowest cost."""
+        viol = violation(x)
+        if (viol > ineq_tol, c if viol <= ineq_tol else viol) < (best["viol"] > ineq_tol, best["cost"] if best["viol"] <= ineq_tol else best["viol"]):
+            best.update(x=np.array(x), cost=c, viol=viol)
+
+    def f(x, grad):
+        evals[0] += 1
+        c = float(cost(x))
+        c = c if np.isfinite(c) else 1e30
+        track(x, c)
+        if progress is not None and evals[0] % 200 == 0:
+            progress(evals[0], best["cost"], best["viol"])
+        return c
+
+    if inequalities is not None and n_ineq:
+        def g(result, x, grad):
+            result[:] = inequalities(x)
+        opt.add_inequality_mconstraint(g, np.full(n_ineq, ineq_tol))
+    if equalities is not None and n_eq:
+        def h(result, x, grad):
+            result[:] = equalities(x)
+        opt.add_equality_mconstraint(h, np.full(n_eq, eq_tol))
+    opt.set_min_objective(f)
+    opt.set_xtol_rel(xtol_rel)
+    if ftol_rel > 0:
+        opt.set_ftol_rel(ftol_rel)
+    opt.set_maxeval(int(max_evals))
+    if initial_step is not None:
+        opt.set_initial_step(np.asarray(initial_step, dtype=float))
+    x_start = np.clip(np.asarray(x0, dtype=float), lower, upper)
+    try:
+        opt.optimize(x_start)
+        status = STATUS.get(opt.last_optimize_result(), str(opt.last_optimize_result()))
+    except nlopt.RoundoffLimited:
+        status = "roundoff limited"
+    except (nlopt.ForcedStop, KeyboardInterrupt):
+        raise
+    except (ValueError, RuntimeError) as exc:
+        raise SolverError(f"COBYLA failed: {exc}") from None
+    if evals[0] == 0:
+        track(x_start, float(cost(x_start)))
+    return CobylaResult(best["x"], best["cost"], best["viol"], evals[0], status)

@@ -1,0 +1,123 @@
+"""Nominal configuration optimisation (thesis 3.33) with COBYLA on the equality manifold.
+
+The equality constraints of (3.33) (tool pose, contact point on ``X_c``, flexible rows of
+(E)) are not handed to COBYLA, which crawls on equalities. Every point COBYLA proposes is
+first projected onto them by minimum-norm Gauss-Newton steps with the analytic Jacobian;
+cost and inequalities (torque limits, ``f_c in W_c``, surface bounds) are evaluated at the
+projection, and a projection that does not converge counts as a violated constraint.
+Measured on bilateral_I: cost 1.41 after 1000 evaluations this way, versus no progress
+beyond the start with the equalities given to COBYLA at the same initial step.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable, Optional
+
+import numpy as np
+
+from .cobyla import CobylaResult, minimize_cobyla
+from .config_problem import ConfigProblem, initial_contact_force
+from .model import RobotModel
+from .task_spec import TaskSpec
+
+
+@dataclass(frozen=True)
+class ConfigResult:
+    """A nominal state from (3.33).
+
+    Attributes:
+        q, f_c, tau_a: the nominal configuration and wrenches.
+        cobyla: the COBYLA run.
+        equality_residual: max |equality| after the polish (pose [mm], surface [mm], (E) [N m]).
+        inequality_violation: max inequality value after the polish (<= 0 when feasible).
+        cost: final cost.
+    """
+
+    q: np.ndarray
+    f_c: np.ndarray
+    tau_a: np.ndarray
+    cobyla: CobylaResult
+    equality_residual: float
+    inequality_violation: float
+    cost: float
+
+    @property
+    def success(self) -> bool:
+        return self.equality_residual < 1e-3 and self.inequality_violation <= 1e-6
+
+
+def polish_equalities(problem: ConfigProblem, z: np.ndarray, tol: float = 1e-7, max_iter: int = 30) -> np.ndarray:
+    """Minimum-norm Gauss-Newton projection of ``z`` onto ``equalities(z) = 0``, in bounds."""
+    lo, hi = problem.bounds()
+    for _ in range(max_iter):
+        e = problem.equalities(z)
+        if np.abs(e).max() < tol:
+            break
+        J = problem.equality_jacobian(z)
+        step = np.linalg.lstsq(J, e, rcond=None)[0]
+        z = np.clip(z - step, lo, hi)
+    return z
+
+
+class _Projection:
+    """``z -> (P(z), residual)``, cached for the last ``z``; cost and inequalities at ``P(z)``."""
+
+    def __init__(self, problem: ConfigProblem, tol: float = 1e-8, max_iter: int = 8) -> None:
+        self.problem, self.tol, self.max_iter = problem, tol, max_iter
+        self._key = None
+
+    def __call__(self, z: np.ndarray):
+        key = z.tobytes()
+        if key != self._key:
+            zp = polish_equalities(self.problem, np.array(z), self.tol, self.max_iter)
+            self._value = (zp, float(np.abs(self.problem.equalities(zp)).max()))
+            self._key = key
+        return self._value
+
+    def cost(self, z: np.ndarray) -> float:
+        return self.problem.cost(self(z)[0])
+
+    def inequalities(self, z: np.ndarray) -> np.ndarray:
+        zp, residual = self(z)
+        return np.concatenate([self.problem.inequalities(zp), [residual - 1e-6]])
+
+
+def solve_configuration(
+    model: RobotModel,
+    task: TaskSpec,
+    q0: np.ndarray,
+    reference_only: bool = False,
+    progress: Optional[Callable[[int, float, float], None]] = None,
+    capacity_K_a: Optional[np.ndarray] = None,
+    f_c0: Optional[np.ndarray] = None,
+) -> ConfigResult:
+    """Solve (3.33) from the IK configuration ``q0``.
+
+    With ``reference_only`` the cost is only ``|q - q0|^2``: the *unoptimised* state of
+    thesis Sec. 3.7.1, which satisfies pose, contact, equilibrium and ``f_c in W_c`` and
+    nothing else. With ``capacity_K_a`` the cost also penalises vertices of ``W_e^d`` that
+    do not fit at that gain (feasibility restoration).
+    """
+    if reference_only:
+        from dataclasses import replace
+
+        task = replace(task, solver=replace(task.solver, w_tau=0.0, w_fc=0.0, w_geo=0.0))
+        problem = ConfigProblem(model, task, q_ref=np.array(q0), w_ref=1.0)
+    else:
+        problem = ConfigProblem(model, task, capacity_K_a=capacity_K_a)
+    z0 = problem.pack(q0, initial_contact_force(problem, q0) if f_c0 is None else f_c0)
+    z0 = polish_equalities(problem, z0)
+    lo, hi = problem.bounds()
+    proj = _Projection(problem)
+    step = np.concatenate([np.full(model.nv, 0.5), np.full(problem.n_c, 0.3)])
+    res = minimize_cobyla(
+        proj.cost, z0, lo, hi, inequalities=proj.inequalities, n_ineq=problem.n_ineq + 1,
+        ineq_tol=1e-9, xtol_rel=task.solver.xtol_rel, ftol_rel=task.solver.ftol_rel,
+        max_evals=task.solver.max_evals_config, initial_step=step, progress=progress,
+    )
+    z = polish_equalities(problem, proj(res.x)[0])
+    ev = problem.evaluate(z)
+    eq = float(np.abs(problem.equalities(z)).max())
+    ineq = float(np.max(problem.inequalities(z), initial=-np.inf))
+    return ConfigResult(ev.q, ev.f_c, ev.tau_a, res, eq, ineq, problem.cost(z))

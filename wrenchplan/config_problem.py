@@ -1,0 +1,233 @@
+"""The nominal configuration problem (thesis 3.33) as plain functions of ``z = [q; f_c/s]``.
+
+``tau_a*`` is eliminated with the actuated rows of (E); the flexible rows of (E) become
+equality constraints. Building the problem is separate from solving it
+(:mod:`wrenchplan.config_opt`), so the formulation can be inspected and tested.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from .model import RobotModel
+from .surface import closest_point
+from .task_spec import TaskSpec
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """Everything the problem computes at one ``z``."""
+
+    q: np.ndarray
+    f_c: np.ndarray
+    tau_a: np.ndarray
+    flex_residual: np.ndarray
+    pose_error: np.ndarray
+    contact_point: np.ndarray
+
+
+class ConfigProblem:
+    """Cost, equalities and inequalities of (3.33) for one task.
+
+    Scaling: ``f_c`` enters as ``f_c / force_scale``; torques are normalised by
+    ``tau_lim``; pose errors are in [mm]; (E) residuals in [N m]/``residual_scale``.
+
+    Cost ``w_tau |D^-1 tau_a|^2 + w_fc |f_c/s|^2 + w_geo ||K_geo^g + K_geo^e||_F^2``: the
+    thesis's ``sum sigma_i^2`` with singular values, i.e. the squared Frobenius norm, and
+    torques weighted by their limits so that 12 N m wrist joints count as much as 87 N m ones.
+    """
+
+    residual_scale = 1.0
+
+    def __init__(
+        self, model: RobotModel, task: TaskSpec, q_ref: np.ndarray | None = None, w_ref: float = 0.0,
+        capacity_K_a: np.ndarray | None = None, capacity_weight: float = 100.0,
+    ) -> None:
+        self.model, self.task = model, task
+        self.capacity_K_a = capacity_K_a
+        self.capacity_weight = capacity_weight
+        c = task.contact
+        self.n_c = c.rows
+        self.force_scale = c.alpha if c.type == "bilateral" else 50.0
+        self.q_ref = q_ref
+        self.w_ref = w_ref
+        self.tau_lim = model.tau_lim
+        self.f_e = task.wrench_set.nominal
+        self.n_eq = len(self.equalities(self.pack(model.neutral(), np.zeros(self.n_c))))
+        self.n_ineq = len(self.inequalities(self.pack(model.neutral(), np.zeros(self.n_c))))
+
+    # ------------------------------------------------------------ variables
+    def pack(self, q: np.ndarray, f_c: np.ndarray) -> np.ndarray:
+        return np.concatenate([q, np.asarray(f_c) / self.force_scale])
+
+    def unpack(self, z: np.ndarray):
+        n = self.model.nv
+        return z[:n], z[n:] * self.force_scale
+
+    def bounds(self):
+        m = self.model
+        big = 10.0
+        lo = np.concatenate([m.q_lower, -big * np.ones(self.n_c)])
+        hi = np.concatenate([m.q_upper, big * np.ones(self.n_c)])
+        return lo, hi
+
+    # ------------------------------------------------------------ functions
+    def evaluate(self, z: np.ndarray) -> Evaluation:
+        """All quantities at ``z``; the last result is cached (COBYLA asks for the cost and
+        both constraint vectors at the same point)."""
+        key = np.asarray(z, dtype=float).tobytes()
+        cached = getattr(self, "_cache", None)
+        if cached is not None and cached[0] == key:
+            return cached[1]
+        ev = self._evaluate(np.asarray(z, dtype=float))
+        self._cache = (key, ev)
+        return ev
+
+    def _evaluate(self, z: np.ndarray) -> Evaluation:
+        m, t = self.model, self.task
+        q, f_c = self.unpack(z)
+        tau = m.static_torque(q, [(m.support_frame, f_c), (m.task_frame, self.f_e)])
+        oMe = m.placement(q, m.task_frame)
+        err = oMe.translation - t.position
+        if t.orientation is not None:
+            err = np.concatenate([err, pin.log3(t.orientation.T @ oMe.rotation)])
+        p_c = m.data.oMf[m.support_frame].translation.copy()
+        return Evaluation(q, f_c, tau[m.act_idx], tau[m.flex_idx], err, p_c)
+
+    def cost(self, z: np.ndarray) -> float:
+        ev = self.evaluate(z)
+        o = self.task.solver
+        value = o.w_tau * np.sum((ev.tau_a / self.tau_lim) ** 2) + o.w_fc * np.sum((ev.f_c / self.force_scale) ** 2)
+        if o.w_geo > 0:
+            Kg = self.model.geometric_stiffness(ev.q, None, self.f_e)
+            value += o.w_geo * np.sum((Kg.gravity + Kg.task) ** 2)
+        if self.w_ref > 0 and self.q_ref is not None:
+            value += self.w_ref * np.sum((ev.q - self.q_ref) ** 2)
+        if self.capacity_K_a is not None:
+            value += self.capacity_weight * np.sum(np.maximum(self.capacity_inequalities(ev), 0.0) ** 2)
+        return float(value)
+
+    def surface_equalities(self, p: np.ndarray) -> np.ndarray:
+        s = self.task.surface
+        if s.kind == "plane":
+            return np.array([(p - s.point) @ s.normal])
+        d = (s.end - s.point) / np.linalg.norm(s.end - s.point)
+        r = p - s.point
+        perp = r - (r @ d) * d
+        basis = np.linalg.svd(np.eye(3) - np.outer(d, d))[0][:, :2]
+        return basis.T @ perp
+
+    def surface_inequalities(self, p: np.ndarray) -> np.ndarray:
+        s = self.task.surface
+        out = []
+        if s.kind == "plane":
+            r = p - s.point
+            if s.u_bounds is not None:
+                out += [s.u_bounds[0] - r @ s.u_axis, r @ s.u_axis - s.u_bounds[1]]
+            if s.v_bounds is not None:
+                out += [s.v_bounds[0] - r @ s.v_axis, r @ s.v_axis - s.v_bounds[1]]
+        else:
+            L = np.linalg.norm(s.end - s.point)
+            t = (p - s.point) @ (s.end - s.point) / L
+            out += [-t, t - L]
+        return np.array(out)
+
+    def equalities(self, z: np.ndarray) -> np.ndarray:
+        """Pose [mm], contact on the surface [mm], flexible rows of (E) [N m]."""
+        ev = self.evaluate(z)
+        return np.concatenate([1e3 * ev.pose_error, 1e3 * self.surface_equalities(ev.contact_point),
+                               ev.flex_residual / self.residual_scale])
+
+    def contact_set_inequalities(self, f_c: np.ndarray) -> np.ndarray:
+        c, mg = self.task.contact, self.task.margins.contact
+        if c.type == "friction":
+            fn = f_c[:3] @ c.normal
+            ft = np.linalg.norm(f_c[:3] - fn * c.normal)
+            return np.array([(ft - c.mu * fn + mg) / self.force_scale])
+        bound = np.array([c.alpha] * 3 + [c.alpha_moment] * (c.rows - 3)) - mg
+        return np.concatenate([f_c - bound, -f_c - bound]) / self.force_scale
+
+    def inequalities(self, z: np.ndarray) -> np.ndarray:
+        """Torque limits (normalised), ``f_c in W_c``, surface bounds [m]: all ``<= 0``."""
+        ev = self.evaluate(z)
+        m, mt = self.model, self.task.margins.torque
+        torque = np.concatenate([(ev.tau_a - (m.tau_max - mt)) / self.tau_lim, ((m.tau_min + mt) - ev.tau_a) / self.tau_lim])
+        return np.concatenate([torque, self.contact_set_inequalities(ev.f_c), self.surface_inequalities(ev.contact_point)])
+
+    def capacity_inequalities(self, ev: Evaluation) -> np.ndarray:
+        """Vertex slacks of ``W_e^d`` (3.22/3.25) at ``q`` with ``K_a`` held at
+        ``capacity_K_a``, scaled like the stiffness problem, as ``<= 0`` values. They enter
+        the cost as a quadratic penalty ``capacity_weight * sum max(v, 0)^2`` in the
+        feasibility-restoration rounds of :func:`wrenchplan.solve.solve_task` (not in the
+        thesis's 3.33)."""
+        from .errors import NumericalError
+        from .feasibility import check_vertices
+        from .stiffness import compute_stiffness_maps, effective_stiffness
+        from .stiffness_opt import BUFFER
+
+        m, t = self.model, self.task
+        K_a = self.capacity_K_a
+        n_v = len(t.wrench_set.vertices)
+        n_cols = 2 * m.n_a + (1 if t.contact.type == "friction" else 2 * t.contact.rows)
+        try:
+            Kg = m.geometric_stiffness(ev.q, ev.f_c, self.f_e).total
+            Kbar = effective_stiffness(m.K_f_full(), m.embed_actuated(K_a), Kg)
+            mp = compute_stiffness_maps(Kbar, m.jacobian(ev.q, m.task_frame, t.task_rows), m.act_idx, K_a, m.tau_lim,
+                                        m.jacobian(ev.q, m.support_frame, t.contact.rows), check=False)
+        except NumericalError:
+            return np.full(n_v * n_cols, 10.0)
+        chk = check_vertices(t.wrench_set.vertices, self.f_e, ev.tau_a, mp.B_tau, m.tau_min, m.tau_max,
+                             m.spec.actuated_joints, t.margins, ev.f_c, mp.B_c, t.contact)
+        scales = np.concatenate([np.repeat(self.tau_lim, 2), np.full(n_cols - 2 * m.n_a, self.force_scale)])
+        return BUFFER - (chk.slacks / scales).ravel()
+
+    def equality_jacobian(self, z: np.ndarray) -> np.ndarray:
+        """Analytic Jacobian of :meth:`equalities` (for the Gauss-Newton polish)."""
+        m, t = self.model, self.task
+        q, f_c = self.unpack(z)
+        n = m.nv
+        rows = []
+        Je = m.jacobian(q, m.task_frame, 6)
+        pose = Je[:3]
+        if t.orientation is not None:
+            R = m.placement(q, m.task_frame).rotation
+            pose = np.vstack([pose, pin.Jlog3(t.orientation.T @ R) @ R.T @ Je[3:]])
+        rows.append(np.hstack([1e3 * pose, np.zeros((len(pose), self.n_c))]))
+        Jc3 = m.jacobian(q, m.support_frame, 3)
+        s = t.surface
+        if s.kind == "plane":
+            P = s.normal[None, :]
+        else:
+            d = (s.end - s.point) / np.linalg.norm(s.end - s.point)
+            P = np.linalg.svd(np.eye(3) - np.outer(d, d))[0][:, :2].T @ (np.eye(3) - np.outer(d, d))
+        rows.append(np.hstack([1e3 * P @ Jc3, np.zeros((len(P), self.n_c))]))
+        Kg = m.geometric_stiffness(q, f_c, self.f_e).total + m.K_f_full()
+        Jc = m.jacobian(q, m.support_frame, self.n_c)
+        rows.append(np.hstack([Kg[m.flex_idx], Jc.T[m.flex_idx] * self.force_scale]) / self.residual_scale)
+        return np.vstack(rows)
+
+
+def initial_contact_force(problem: ConfigProblem, q: np.ndarray) -> np.ndarray:
+    """Least-squares ``f_c`` balancing the flexible rows of (E) at ``q`` (plus a preload).
+
+    A friction contact gets at least a preload of ``contact margin + 5 N`` along ``n_c``.
+    """
+    m, t = problem.model, problem.task
+    tau0 = m.static_torque(q, [(m.task_frame, problem.f_e)])
+    Jc = m.jacobian(q, m.support_frame, problem.n_c)
+    A = Jc.T[m.flex_idx]
+    f_c = -np.linalg.lstsq(A, tau0[m.flex_idx], rcond=None)[0] if len(m.flex_idx) else np.zeros(problem.n_c)
+    if t.contact.type == "friction":
+        n = t.contact.normal
+        fn = f_c[:3] @ n
+        need = t.margins.contact + 5.0
+        if fn < need:
+            f_c[:3] += (need - fn) * n
+    return f_c
+
+
+def nearest_surface_point(problem: ConfigProblem, p: np.ndarray) -> np.ndarray:
+    return closest_point(problem.task.surface, p)

@@ -1,0 +1,139 @@
+"""PMI-style inverse kinematics for the initial guess (thesis 3.38, Sec. 3.5.4).
+
+The robot is simulated as a dissipative multibody pulled by virtual springs: the task frame
+to ``xi_e^d``, the support frame to the nearest point of ``X_c`` (re-projected every step),
+the base held by ``K_f`` (a posture spring is optional, off by default). The passive midpoint rule
+(Kim, Lee, Lee and Lee, IJRR 2017; METHOD.md) advances it::
+
+    (2M/h + D + (h/2) K) v_hat = (2M/h) v_k + f(q_k),   v_k+1 = 2 v_hat - v_k,
+    q_k+1 = integrate(q_k, h v_hat)  (clipped to the joint-limit box).
+
+``K = sum_i J_i^T K_i J_i + S_f K_f S_f^T (+ k_p I)`` and ``f`` the spring forces at ``q_k``.
+At rest the system minimises ``sum_i |e_i|^2_{K_i}/2 + q_f^T K_f q_f/2``: the cost of (3.38) with ``w = K_i/2``. No gravity acts in this simulation.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable, Optional
+
+import numpy as np
+import pinocchio as pin
+
+from .model import RobotModel
+
+
+@dataclass(frozen=True)
+class IKTarget:
+    """A frame pulled to a target.
+
+    Attributes:
+        frame: frame id.
+        position: target position [m], or a callable ``p -> target`` (nearest surface point).
+        rotation: target rotation matrix, or ``None`` for position only.
+        name: label used in messages (``"task"``, ``"support"``).
+    """
+
+    frame: int
+    position: object
+    rotation: Optional[np.ndarray] = None
+    name: str = ""
+
+    def target(self, p: np.ndarray) -> np.ndarray:
+        return self.position(p) if callable(self.position) else self.position
+
+
+@dataclass(frozen=True)
+class IKResult:
+    """Outcome of a PMI IK run.
+
+    Attributes:
+        q: final configuration.
+        success: all target errors below tolerance and the system at rest.
+        errors: position (and rotation) error norm of each target, by name [m] / [rad].
+        iterations: integration steps taken.
+        speed: final joint-speed norm [rad/s].
+    """
+
+    q: np.ndarray
+    success: bool
+    errors: dict
+    iterations: int
+    speed: float
+
+    @property
+    def residual(self) -> float:
+        return max(self.errors.values()) if self.errors else 0.0
+
+
+def solve_pmi_ik(
+    model: RobotModel,
+    targets: list[IKTarget],
+    q0: np.ndarray,
+    h: float = 0.05,
+    k_spring: float = 2.0e3,
+    k_rot: float = 50.0,
+    k_posture: float = 0.0,
+    zeta: float = 3.0,
+    tol: float = 1e-5,
+    max_steps: int = 4000,
+    limit_margin: float = 0.02,
+    on_step: Optional[Callable[[int, float], None]] = None,
+) -> IKResult:
+    """Simulate until at rest; return the configuration, its errors and a success flag.
+
+    Args:
+        h: time step [s]. The midpoint rule is unconditionally stable for linear springs.
+        k_spring: virtual translational spring stiffness [N/m].
+        k_rot: virtual rotational spring stiffness [N m/rad].
+        k_posture: weak posture spring towards ``q0`` on every joint [N m/rad].
+        zeta: damping as a multiple of the metric: ``D = zeta * (M + I)``, [1/s].
+        tol: target error at which the run succeeds [m].
+        limit_margin: the joint-limit box is shrunk by this much [rad].
+    """
+    m, d = model.model, model.data
+    nv = model.nv
+    lo = model.q_lower + limit_margin
+    hi = model.q_upper - limit_margin
+    q = np.clip(np.array(q0, dtype=float), lo, hi)
+    q_post = q.copy()
+    v = np.zeros(nv)
+    Kf = model.K_f_full()
+    errors: dict = {}
+    speed = np.inf
+    for step in range(1, max_steps + 1):
+        pin.framesForwardKinematics(m, d, q)
+        M = pin.crba(m, d, q)
+        M = 0.5 * (M + M.T) + 1e-3 * np.eye(nv)
+        K = Kf + k_posture * np.eye(nv)
+        f = -Kf @ q - k_posture * (q - q_post)
+        errors = {}
+        for t in targets:
+            J = pin.computeFrameJacobian(m, d, q, t.frame, pin.LOCAL_WORLD_ALIGNED)
+            oMf = d.oMf[t.frame]
+            e = t.target(oMf.translation) - oMf.translation
+            K += k_spring * J[:3].T @ J[:3]
+            f += k_spring * J[:3].T @ e
+            errors[t.name] = float(np.linalg.norm(e))
+            if t.rotation is not None:
+                er = pin.log3(t.rotation @ oMf.rotation.T)
+                K += k_rot * J[3:].T @ J[3:]
+                f += k_rot * J[3:].T @ er
+                errors[t.name + " rotation"] = float(np.linalg.norm(er))
+        D = zeta * (M + np.eye(nv))
+        A = 2.0 * M / h + D + 0.5 * h * K
+        v_hat = np.linalg.solve(A, 2.0 * M @ v / h + f)
+        v_new = 2.0 * v_hat - v
+        q_new = pin.integrate(m, q, h * v_hat)
+        clipped = (q_new < lo) | (q_new > hi)
+        q = np.clip(q_new, lo, hi)
+        v_new[clipped] = 0.0
+        v = v_new
+        speed = float(np.linalg.norm(v))
+        if on_step is not None and step % 200 == 0:
+            on_step(step, max(errors.values()))
+        if max(errors.values()) < tol and speed < 1e-3:
+            return IKResult(q, True, errors, step, speed)
+        if speed < 1e-7 and step > 50:
+            break  # at rest away from the targets: stuck on a limit or out of reach
+    return IKResult(q, bool(max(errors.values()) < tol), errors, step, speed)

@@ -1,0 +1,162 @@
+"""Algorithm 1 of the thesis as one library call: IK -> (3.33) -> (3.34) -> check.
+
+Also builds the *unoptimised* state of thesis Sec. 3.7.1 (IK result moved to the nearest
+configuration that meets pose, contact, equilibrium and ``f_c in W_c``; default ``K_a``)
+and checks it the same way, for comparison.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable, Optional
+
+import numpy as np
+
+from .check import PolytopeCheck, check_state, load_task_and_model
+from .config_opt import ConfigResult, solve_configuration
+from .errors import InputError, UnreachableError
+from .ik import IKResult, IKTarget, solve_pmi_ik
+from .model import RobotModel
+from .state import State
+from .stiffness_opt import StiffnessResult, default_K_a, solve_stiffness
+from .surface import closest_point
+from .task_spec import TaskSpec
+
+log = logging.getLogger("wrenchplan")
+
+
+@dataclass(frozen=True)
+class Plan:
+    """The output of ``solve``.
+
+    Attributes:
+        task, model: inputs.
+        ik: initial guess (3.38).
+        config: nominal configuration (3.33).
+        stiffness: active stiffness (3.34).
+        optimized: the check of ``(q*, tau_a*, f_c*, K_a*)``.
+        unoptimized: the check of the unoptimised state.
+        timings: wall time per stage [s].
+    """
+
+    task: TaskSpec
+    model: RobotModel
+    ik: IKResult
+    config: ConfigResult
+    stiffness: StiffnessResult
+    optimized: PolytopeCheck
+    unoptimized: PolytopeCheck
+    timings: dict
+    rounds: tuple = ()
+
+    @property
+    def feasible(self) -> bool:
+        return self.optimized.analysis.check.feasible and self.config.success
+
+    @property
+    def evaluations(self) -> dict:
+        return {"ik_steps": self.ik.iterations,
+                "config": sum(r["config_evaluations"] for r in self.rounds),
+                "stiffness": sum(r["stiffness_evaluations"] for r in self.rounds),
+                "rounds": len(self.rounds)}
+
+
+def ik_seeds(model: RobotModel, count: int, seed: int):
+    """Deterministic IK starts: mid-range of the joint limits (base at rest), then random
+    configurations in the middle 60 % of the limits drawn from ``seed``."""
+    lo, hi = model.q_lower, model.q_upper
+    mid = 0.5 * (lo + hi)
+    mid[model.flex_idx] = 0.0
+    yield mid
+    rng = np.random.default_rng(seed)
+    for _ in range(count - 1):
+        q = mid + 0.3 * (hi - lo) * rng.uniform(-1.0, 1.0, len(mid))
+        q[model.flex_idx] = 0.0
+        yield q
+
+
+def initial_guess(model: RobotModel, task: TaskSpec) -> IKResult:
+    """PMI IK (3.38) from several deterministic seeds; raise when no seed reaches the targets."""
+    surf = task.surface
+    support_target = task.contact_point if task.contact_point is not None else (lambda p: closest_point(surf, p))
+    if task.contact_point is not None:
+        support_target = closest_point(surf, task.contact_point)
+    targets = [
+        IKTarget(model.task_frame, task.position, task.orientation, "task"),
+        IKTarget(model.support_frame, support_target, None, "support"),
+    ]
+    best = None
+    for k, q0 in enumerate(ik_seeds(model, task.solver.ik_seeds, task.solver.seed)):
+        res = solve_pmi_ik(model, targets, q0, tol=task.solver.pose_tol * 0.1, max_steps=task.solver.ik_max_steps)
+        log.info("ik: seed %d: %s after %d steps, errors %s", k, "converged" if res.success else "not converged",
+                 res.iterations, ", ".join(f"{n} {e:.2e}" for n, e in res.errors.items()))
+        if best is None or res.residual < best.residual:
+            best = res
+        if res.success:
+            return res
+    worst = max(best.errors, key=best.errors.get)
+    raise UnreachableError(
+        f"{task.source}: the {worst} target is out of reach: best error {best.errors[worst]:.4f} "
+        f"after {task.solver.ik_seeds} IK seeds (key '{'task.position' if worst.startswith('task') else 'support'}')",
+        worst, best.errors[worst],
+    )
+
+
+def _progress(stage: str):
+    def report(evals, cost, violation):
+        log.info("%s: %d evaluations, cost %.4g, constraint violation %.2e", stage, evals, cost, violation)
+    return report
+
+
+def solve_task(task: TaskSpec, model: RobotModel) -> Plan:
+    """Run Algorithm 1 on a parsed task."""
+    timings = {}
+    t0 = time.perf_counter()
+    ik = initial_guess(model, task)
+    timings["ik"] = time.perf_counter() - t0
+    log.info("ik: residual %.2e m after %d steps", ik.residual, ik.iterations)
+
+    timings["config"] = timings["stiffness"] = 0.0
+    config = stiff = None
+    rounds = []
+    for rnd in range(1 + task.solver.restoration_rounds):
+        t0 = time.perf_counter()
+        cap = None if stiff is None else stiff.K_a
+        q_start, f_start = (ik.q, None) if config is None else (config.q, config.f_c)
+        cand = solve_configuration(model, task, q_start, progress=_progress("config"), capacity_K_a=cap, f_c0=f_start)
+        timings["config"] += time.perf_counter() - t0
+        log.info("config (round %d): %s, %d evaluations, cost %.4g, equality residual %.1e, inequality %.1e",
+                 rnd, cand.cobyla.status, cand.cobyla.evaluations, cand.cost, cand.equality_residual, cand.inequality_violation)
+        if config is not None and not cand.success and config.success:
+            break  # restoration lost the equality/limit constraints: keep the previous round
+        config = cand
+        t0 = time.perf_counter()
+        stiff = solve_stiffness(model, task, config.q, config.tau_a, config.f_c, progress=_progress("stiffness"))
+        timings["stiffness"] += time.perf_counter() - t0
+        log.info("stiffness (round %d): %d evaluations, violation %.2e", rnd, stiff.evaluations, stiff.max_violation)
+        rounds.append({"config_evaluations": config.cobyla.evaluations, "stiffness_evaluations": stiff.evaluations,
+                       "stiffness_violation": stiff.max_violation})
+        if stiff.success:
+            break
+
+    t0 = time.perf_counter()
+    optimized = check_state(model, task, State(config.q, config.tau_a, config.f_c, stiff.K_a))
+    timings["check"] = time.perf_counter() - t0
+
+    t0 = time.perf_counter()
+    ref = solve_configuration(model, task, ik.q, reference_only=True)
+    unopt = check_state(model, task, State(ref.q, ref.tau_a, ref.f_c, default_K_a(model)))
+    timings["unoptimized"] = time.perf_counter() - t0
+    timings["total"] = sum(timings.values())
+    return Plan(task, model, ik, config, stiff, optimized, unopt, timings, tuple(rounds))
+
+
+def solve_file(task_path: Path) -> Plan:
+    """``wrenchplan solve TASK``: read and solve."""
+    task, model = load_task_and_model(Path(task_path))
+    if task.solver.max_evals_config <= 0 or task.solver.max_evals_stiffness <= 0:
+        raise InputError("evaluation budget must be > 0", task.source, "solver.max_evals")
+    return solve_task(task, model)
