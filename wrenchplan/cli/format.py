@@ -41,3 +41,21 @@ def check_table(summary: dict) -> str:
     if summary["state_problems"]:
         lines.append("NOT A VALID PLAN: " + "; ".join(summary["state_problems"]))
     return "\n".join(lines)
+
+
+def plan_table(record: dict, out_dir) -> str:
+    """Summary of a solve: verdict, margins, stage times, optimised vs. unoptimised."""
+    lines = [f"task {record['task_name']} on {record['robot']} ({record['contact']['type']} contact) -> {out_dir}"]
+    for label, r in (("optimized", record), ("unoptimized", record["unoptimized"])):
+        b = r["binding"]
+        lines.append(f"{label:<12} {'FEASIBLE' if r['feasible'] else 'INFEASIBLE':<11} min slack {b['slack']:9.3f} {b['unit']:<4}"
+                     f" binding {b['constraint']} (vertex {b['vertex']})")
+        if r["state_problems"]:
+            lines.append(" " * 13 + "problems: " + "; ".join(r["state_problems"]))
+    t = record["timings"]
+    lines.append("time [s]: " + ", ".join(f"{k} {v:.2f}" for k, v in t.items()))
+    e = record["evaluations"]
+    lines.append("evaluations: " + ", ".join(f"{k} {v}" for k, v in e.items()))
+    lines.append(f"q_f* [rad] {vec(record['q_f'], '{:.4f}')}   f_c* [N] {vec(record['f_c'])}   contact point [m] {vec(record['contact']['point'], '{:.3f}')}")
+    lines.append("K_a* diag [N m/rad] " + vec(np.diag(np.array(record['K_a'])), "{:.1f}"))
+    return "\n".join(lines)

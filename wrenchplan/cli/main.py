@@ -8,6 +8,7 @@ import click
 
 from .. import __version__
 from .check_polytope import check_polytope
+from .solve import solve
 
 
 @click.group()
@@ -25,6 +26,7 @@ def cli(verbose: int, quiet: bool) -> None:
 
 
 cli.add_command(check_polytope)
+cli.add_command(solve)
 
 
 def main() -> None:  # console-script entry point
