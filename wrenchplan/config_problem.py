@@ -44,7 +44,7 @@ class ConfigProblem:
 
     def __init__(
         self, model: RobotModel, task: TaskSpec, q_ref: np.ndarray | None = None, w_ref: float = 0.0,
-        capacity_K_a: np.ndarray | None = None, capacity_weight: float = 100.0,
+        capacity_K_a: np.ndarray | None = None, capacity_weight: float = 1000.0,
     ) -> None:
         self.model, self.task = model, task
         self.capacity_K_a = capacity_K_a

@@ -56,8 +56,8 @@ class FrameNotFound(InputError):
 
     def __init__(self, name: str, frames: Iterable[str], file=None, key=None) -> None:
         frames = list(frames)
-        shown = frames if len(frames) <= 12 else frames[:12] + ["..."]
-        super().__init__(f"frame '{name}' is not in the robot model", file, key, shown)
+        shown = frames if len(frames) <= 40 else frames[:40] + ["..."]
+        super().__init__(f"frame '{name}' is not in the robot model (link frames listed)", file, key, shown)
         self.name = name
 
 
@@ -66,7 +66,7 @@ class JointNotFound(InputError):
 
     def __init__(self, name: str, joints: Iterable[str], file=None, key=None) -> None:
         joints = list(joints)
-        shown = joints if len(joints) <= 12 else joints[:12] + ["..."]
+        shown = joints if len(joints) <= 40 else joints[:40] + ["..."]
         super().__init__(f"joint '{name}' is not in the robot model", file, key, shown)
         self.name = name
 
@@ -79,10 +79,13 @@ class SolverError(WrenchplanError):
     """An optimiser or iterative solver failed (nlopt errors are re-raised as this)."""
 
 
-class UnreachableError(SolverError):
-    """The IK cannot bring a frame to its target: carries the best error reached."""
+class UnreachableError(InputError):
+    """The IK cannot bring a frame to its target: bad input (a pose out of reach).
 
-    def __init__(self, message: str, target: str, error: float) -> None:
-        super().__init__(message)
+    Carries the target's name and the best error reached [m].
+    """
+
+    def __init__(self, message: str, file, key: str, target: str, error: float) -> None:
+        super().__init__(message, file, key)
         self.target = target
         self.error = error

@@ -89,7 +89,8 @@ class RobotModel:
     def frame_id(self, name: str, key: str = "frame") -> int:
         """Frame id of ``name``, checked with ``model.existFrame``."""
         if not self.model.existFrame(name):
-            raise FrameNotFound(name, [f.name for f in self.model.frames], self.spec.source, key)
+            links = [f.name for f in self.model.frames if f.type == pin.FrameType.BODY]
+            raise FrameNotFound(name, links, self.spec.source, key)
         return self.model.getFrameId(name)
 
     def _init_limits(self) -> None:

@@ -98,10 +98,12 @@ def initial_guess(model: RobotModel, task: TaskSpec) -> IKResult:
         if res.success:
             return res
     worst = max(best.errors, key=best.errors.get)
+    key = "task.position" if worst.startswith("task") else ("support.contact_point" if task.contact_point is not None else "support")
+    what = "tool" if worst.startswith("task") else "support hand"
     raise UnreachableError(
-        f"{task.source}: the {worst} target is out of reach: best error {best.errors[worst]:.4f} "
-        f"after {task.solver.ik_seeds} IK seeds (key '{'task.position' if worst.startswith('task') else 'support'}')",
-        worst, best.errors[worst],
+        f"the {what} cannot reach its target: best error {best.errors[worst]:.4f} "
+        f"{'rad' if 'rotation' in worst else 'm'} after {task.solver.ik_seeds} IK seeds",
+        task.source, key, worst, best.errors[worst],
     )
 
 
