@@ -48,15 +48,26 @@ class ConfigResult:
 
 
 def polish_equalities(problem: ConfigProblem, z: np.ndarray, tol: float = 1e-7, max_iter: int = 30) -> np.ndarray:
-    """Minimum-norm Gauss-Newton projection of ``z`` onto ``equalities(z) = 0``, in bounds."""
+    """Minimum-norm Gauss-Newton projection of ``z`` onto ``equalities(z) = 0``, in bounds.
+
+    Chord variant: the Jacobian is reused while the residual at least halves per step and
+    recomputed otherwise (the Jacobian of the flexible rows needs ``K_geo``, the costly part).
+    """
     lo, hi = problem.bounds()
+    e = problem.equalities(z)
+    J, fresh = None, False
     for _ in range(max_iter):
-        e = problem.equalities(z)
-        if np.abs(e).max() < tol:
+        err = np.abs(e).max()
+        if err < tol:
             break
-        J = problem.equality_jacobian(z)
-        step = np.linalg.lstsq(J, e, rcond=None)[0]
-        z = np.clip(z - step, lo, hi)
+        if J is None:
+            J, fresh = problem.equality_jacobian(z), True
+        z_new = np.clip(z - np.linalg.lstsq(J, e, rcond=None)[0], lo, hi)
+        e_new = problem.equalities(z_new)
+        if np.abs(e_new).max() > 0.5 * err and not fresh:
+            J = None  # stale Jacobian: recompute it here and retry the step
+            continue
+        z, e, fresh = z_new, e_new, False
     return z
 
 

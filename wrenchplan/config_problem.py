@@ -188,7 +188,6 @@ class ConfigProblem:
         """Analytic Jacobian of :meth:`equalities` (for the Gauss-Newton polish)."""
         m, t = self.model, self.task
         q, f_c = self.unpack(z)
-        n = m.nv
         rows = []
         Je = m.jacobian(q, m.task_frame, 6)
         pose = Je[:3]

@@ -11,7 +11,7 @@ import logging
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Optional
+from typing import Iterator
 
 import numpy as np
 
@@ -78,17 +78,24 @@ def ik_seeds(model: RobotModel, count: int, seed: int):
         yield q
 
 
-def initial_guess(model: RobotModel, task: TaskSpec) -> IKResult:
-    """PMI IK (3.38) from several deterministic seeds; raise when no seed reaches the targets."""
+def _ik_targets(model: RobotModel, task: TaskSpec):
     surf = task.surface
-    support_target = task.contact_point if task.contact_point is not None else (lambda p: closest_point(surf, p))
     if task.contact_point is not None:
         support_target = closest_point(surf, task.contact_point)
-    targets = [
+    else:
+        def support_target(p):
+            return closest_point(surf, p)
+    return [
         IKTarget(model.task_frame, task.position, task.orientation, "task"),
         IKTarget(model.support_frame, support_target, None, "support"),
     ]
-    best = None
+
+
+def ik_solutions(model: RobotModel, task: TaskSpec) -> Iterator[IKResult]:
+    """PMI IK (3.38) from the deterministic seeds, yielding every run that converges; raise
+    :class:`UnreachableError` when none does (the best error names the target)."""
+    targets = _ik_targets(model, task)
+    best, found = None, False
     for k, q0 in enumerate(ik_seeds(model, task.solver.ik_seeds, task.solver.seed)):
         res = solve_pmi_ik(model, targets, q0, tol=task.solver.pose_tol * 0.1, max_steps=task.solver.ik_max_steps)
         log.info("ik: seed %d: %s after %d steps, errors %s", k, "converged" if res.success else "not converged",
@@ -96,7 +103,10 @@ def initial_guess(model: RobotModel, task: TaskSpec) -> IKResult:
         if best is None or res.residual < best.residual:
             best = res
         if res.success:
-            return res
+            found = True
+            yield res
+    if found:
+        return
     worst = max(best.errors, key=best.errors.get)
     key = "task.position" if worst.startswith("task") else ("support.contact_point" if task.contact_point is not None else "support")
     what = "tool" if worst.startswith("task") else "support hand"
@@ -107,42 +117,70 @@ def initial_guess(model: RobotModel, task: TaskSpec) -> IKResult:
     )
 
 
+def initial_guess(model: RobotModel, task: TaskSpec) -> IKResult:
+    """The first converged PMI IK solution (3.38)."""
+    return next(ik_solutions(model, task))
+
+
 def _progress(stage: str):
     def report(evals, cost, violation):
         log.info("%s: %d evaluations, cost %.4g, constraint violation %.2e", stage, evals, cost, violation)
     return report
 
 
+def _round_key(config: ConfigResult, stiff: StiffnessResult):
+    """Order of preference between rounds: valid configuration, fitting K_a, lower cost."""
+    return (not config.success, stiff.max_violation > 0.0, stiff.max_violation, config.cost)
+
+
 def solve_task(task: TaskSpec, model: RobotModel) -> Plan:
-    """Run Algorithm 1 on a parsed task."""
-    timings = {}
+    """Run Algorithm 1 on a parsed task, with feasibility-restoration rounds.
+
+    Round 0 is the thesis's sequence: (3.33) from the IK guess, then (3.34). While no
+    ``K_a`` fits, a restoration round re-solves (3.33) with a penalty on the vertices that do
+    not fit at the best ``K_a`` so far, then (3.34): round 1 starts from the best
+    configuration, later rounds from the IK solutions of the next seeds. The best round
+    is kept (deterministic).
+    """
+    timings = {"ik": 0.0, "config": 0.0, "stiffness": 0.0}
     t0 = time.perf_counter()
-    ik = initial_guess(model, task)
-    timings["ik"] = time.perf_counter() - t0
+    solutions = ik_solutions(model, task)
+    ik = next(solutions)
+    timings["ik"] += time.perf_counter() - t0
     log.info("ik: residual %.2e m after %d steps", ik.residual, ik.iterations)
 
-    timings["config"] = timings["stiffness"] = 0.0
-    config = stiff = None
+    best = None
     rounds = []
     for rnd in range(1 + task.solver.restoration_rounds):
+        if rnd == 0:
+            q_start, f_start, cap = ik.q, None, None
+        elif rnd == 1:
+            q_start, f_start, cap = best[0].q, best[0].f_c, best[1].K_a
+        else:
+            t0 = time.perf_counter()
+            nxt = next(solutions, None)
+            timings["ik"] += time.perf_counter() - t0
+            if nxt is None:
+                break
+            q_start, f_start, cap = nxt.q, None, best[1].K_a
         t0 = time.perf_counter()
-        cap = None if stiff is None else stiff.K_a
-        q_start, f_start = (ik.q, None) if config is None else (config.q, config.f_c)
-        cand = solve_configuration(model, task, q_start, progress=_progress("config"), capacity_K_a=cap, f_c0=f_start)
+        config = solve_configuration(model, task, q_start, progress=_progress("config"), capacity_K_a=cap, f_c0=f_start)
         timings["config"] += time.perf_counter() - t0
         log.info("config (round %d): %s, %d evaluations, cost %.4g, equality residual %.1e, inequality %.1e",
-                 rnd, cand.cobyla.status, cand.cobyla.evaluations, cand.cost, cand.equality_residual, cand.inequality_violation)
-        if config is not None and not cand.success and config.success:
-            break  # restoration lost the equality/limit constraints: keep the previous round
-        config = cand
+                 rnd, config.cobyla.status, config.cobyla.evaluations, config.cost, config.equality_residual,
+                 config.inequality_violation)
         t0 = time.perf_counter()
         stiff = solve_stiffness(model, task, config.q, config.tau_a, config.f_c, progress=_progress("stiffness"))
         timings["stiffness"] += time.perf_counter() - t0
         log.info("stiffness (round %d): %d evaluations, violation %.2e", rnd, stiff.evaluations, stiff.max_violation)
-        rounds.append({"config_evaluations": config.cobyla.evaluations, "stiffness_evaluations": stiff.evaluations,
+        rounds.append({"round": rnd, "config_evaluations": config.cobyla.evaluations,
+                       "stiffness_evaluations": stiff.evaluations, "config_valid": config.success,
                        "stiffness_violation": stiff.max_violation})
-        if stiff.success:
+        if best is None or _round_key(config, stiff) < _round_key(*best):
+            best = (config, stiff)
+        if config.success and stiff.success:
             break
+    config, stiff = best
 
     t0 = time.perf_counter()
     optimized = check_state(model, task, State(config.q, config.tau_a, config.f_c, stiff.K_a))

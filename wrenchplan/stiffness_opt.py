@@ -166,11 +166,14 @@ class StiffnessResult:
 def solve_stiffness(
     model: RobotModel, task: TaskSpec, q, tau_a, f_c,
     progress: Optional[Callable[[int, float, float], None]] = None,
+    hopeless: float = 0.05,
 ) -> StiffnessResult:
-    """Solve (3.34) from the default gain, then from the bounds if still infeasible.
+    """Solve (3.34) from the default gain, then from the other starts if still infeasible.
 
     The starts are tried in a fixed order and the first feasible result is kept
-    (deterministic); if none is feasible, the least violating one.
+    (deterministic); if none is feasible, the least violating one. When the first run ends
+    far from feasible (scaled violation > ``hopeless``), the configuration itself is the
+    problem and the other starts are skipped (the caller restores the configuration).
     """
     prob = StiffnessProblem(model, task, q, tau_a, f_c, task.solver.K_a_full)
     lo, hi = prob.bounds()
@@ -187,6 +190,6 @@ def solve_stiffness(
         total += res.evaluations
         if best is None or (res.max_violation, res.cost) < (best.max_violation, best.cost):
             best = res
-        if res.max_violation <= 0.0:
+        if res.max_violation <= 0.0 or res.max_violation > hopeless:
             break
     return StiffnessResult(prob.K_a(best.x), best, best.max_violation, total)

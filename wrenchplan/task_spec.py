@@ -127,7 +127,7 @@ class SolverOptions:
     ik_max_steps: int = 4000
     ik_seeds: int = 6
     K_a_full: bool = False
-    restoration_rounds: int = 2
+    restoration_rounds: int = 4
 
 
 @dataclass(frozen=True)
