@@ -62,13 +62,22 @@ def polish_equalities(problem: ConfigProblem, z: np.ndarray, tol: float = 1e-7, 
             break
         if J is None:
             J, fresh = problem.equality_jacobian(z), True
-        z_new = np.clip(z - np.linalg.lstsq(J, e, rcond=None)[0], lo, hi)
+            pinv = _min_norm_inverse(J)
+        z_new = np.clip(z - pinv @ e, lo, hi)
         e_new = problem.equalities(z_new)
         if np.abs(e_new).max() > 0.5 * err and not fresh:
             J = None  # stale Jacobian: recompute it here and retry the step
             continue
         z, e, fresh = z_new, e_new, False
     return z
+
+
+def _min_norm_inverse(J: np.ndarray) -> np.ndarray:
+    """``J^T (J J^T)^-1`` for a wide full-rank ``J``; the pseudo-inverse otherwise."""
+    try:
+        return J.T @ np.linalg.inv(J @ J.T)
+    except np.linalg.LinAlgError:
+        return np.linalg.pinv(J)
 
 
 class _Projection:

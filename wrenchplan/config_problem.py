@@ -68,11 +68,11 @@ class ConfigProblem:
         return z[:n], z[n:] * self.force_scale
 
     def bounds(self):
+        """Joint limits for ``q``; +/- 10 force scales for ``f_c``."""
         m = self.model
         big = 10.0
-        lo = np.concatenate([m.q_lower, -big * np.ones(self.n_c)])
-        hi = np.concatenate([m.q_upper, big * np.ones(self.n_c)])
-        return lo, hi
+        return (np.concatenate([m.q_lower, -big * np.ones(self.n_c)]),
+                np.concatenate([m.q_upper, big * np.ones(self.n_c)]))
 
     # ------------------------------------------------------------ functions
     def evaluate(self, z: np.ndarray) -> Evaluation:

@@ -205,18 +205,25 @@ class RobotModel:
             parts.append(self._world_wrench_stiffness(q, frame, w6, Kg))
         return GeometricStiffness(Kg, parts[0], parts[1])
 
+    def _zero_forces(self):
+        """A reusable vector of zero spatial forces, one per joint."""
+        if getattr(self, "_fext", None) is None:
+            self._fext = pin.StdVec_Force()
+            for _ in range(self.model.njoints):
+                self._fext.append(pin.Force.Zero())
+        return self._fext
+
     def _world_wrench_stiffness(self, q, frame, w6, Kg) -> np.ndarray:
         m, d = self.model, self.data
         pin.framesForwardKinematics(m, d, q)
         fr = m.frames[frame]
         R = d.oMf[frame].rotation
         local = pin.Force(R.T @ w6[:3], R.T @ w6[3:])
-        fext = pin.StdVec_Force()
-        for _ in range(m.njoints):
-            fext.append(pin.Force.Zero())
+        fext = self._zero_forces()
         # the environment pushes on the robot with -w; pinocchio's tau = g - sum J^T fext
         fext[fr.parentJoint] = -(fr.placement.act(local))
         dtau = np.array(pin.computeStaticTorqueDerivatives(m, d, q, fext)) - Kg
+        fext[fr.parentJoint] = pin.Force.Zero()
         J = self.jacobian(q, frame, 6)
         Jl, Ja = J[:3], J[3:]
         return dtau + Jl.T @ skew(w6[:3]) @ Ja + Ja.T @ skew(w6[3:]) @ Ja
