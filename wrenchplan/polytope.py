@@ -92,7 +92,8 @@ class Polytope:
     def intersect(self, other: "Polytope", name: str = "") -> "Polytope":
         """Intersection by stacking the H-representations."""
         return polytope_from_halfspaces(
-            np.vstack([self.A, other.A]), np.concatenate([self.b, other.b]), name or self.name
+            np.vstack([self.A, other.A]), np.concatenate([self.b, other.b]), name or self.name,
+            hints=(self.interior, other.interior),
         )
 
     def extent(self) -> np.ndarray:
@@ -102,8 +103,12 @@ class Polytope:
         return np.vstack([self.vertices.min(axis=0), self.vertices.max(axis=0)])
 
 
-def polytope_from_halfspaces(A: np.ndarray, b: np.ndarray, name: str = "") -> Polytope:
-    """Vertices of ``{x : A x <= b}`` by qhull halfspace intersection (must be bounded)."""
+def polytope_from_halfspaces(A: np.ndarray, b: np.ndarray, name: str = "", hints=()) -> Polytope:
+    """Vertices of ``{x : A x <= b}`` by qhull halfspace intersection (must be bounded).
+
+    qhull needs a strictly interior point: the first of ``hints`` (candidate points, e.g.
+    ``f_e*``) that is well inside is used, else the Chebyshev centre (a linear programme).
+    """
     A = np.asarray(A, dtype=float)
     b = np.asarray(b, dtype=float)
     if not (np.all(np.isfinite(A)) and np.all(np.isfinite(b))):
@@ -113,9 +118,16 @@ def polytope_from_halfspaces(A: np.ndarray, b: np.ndarray, name: str = "") -> Po
     if np.any(~keep & (b < -1e-9)):
         return Polytope(A, b, np.zeros((0, A.shape[1])), name)
     A, b = A[keep] / scale[keep, None], b[keep] / scale[keep]
-    centre, radius = chebyshev_center(A, b)
-    if not np.isfinite(radius) or radius <= 1e-9 * max(1.0, np.abs(b).max(initial=1.0)):
-        return Polytope(A, b, np.zeros((0, A.shape[1])), name)
+    floor = 1e-9 * max(1.0, np.abs(b).max(initial=1.0))
+    centre = None
+    for x in hints:
+        if x is not None and np.min(b - A @ x) > 1e3 * floor:
+            centre = np.asarray(x, dtype=float)
+            break
+    if centre is None:
+        centre, radius = chebyshev_center(A, b)
+        if not np.isfinite(radius) or radius <= floor:
+            return Polytope(A, b, np.zeros((0, A.shape[1])), name)
     try:
         hs = HalfspaceIntersection(np.hstack([A, -b[:, None]]), centre)
     except QhullError as exc:

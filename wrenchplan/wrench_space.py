@@ -82,14 +82,16 @@ def compute_wrench_polytopes(
     lo, hi = clip if clip is not None else clip_box(desired_vertices, nominal)
     Ab, bb = box_halfspaces(lo, hi)
     At, bt = torque_halfspaces(tau_a0, B_tau, nominal, tau_min, tau_max)
-    torque = polytope_from_halfspaces(np.vstack([At, Ab]), np.concatenate([bt, bb]), "W_e_tau")
     desired = polytope_from_vertices(desired_vertices, "W_e_d")
+    hints = (desired.interior, nominal)  # inside W_e whenever the plan is feasible
+    torque = polytope_from_halfspaces(np.vstack([At, Ab]), np.concatenate([bt, bb]), "W_e_tau", hints)
     if contact is None:
-        feasible = polytope_from_halfspaces(torque.A, torque.b, "W_e")
+        feasible = polytope_from_halfspaces(torque.A, torque.b, "W_e", hints)
         return WrenchPolytopes(desired, torque, None, feasible, lo, hi)
     Ac, bc = mapped_contact_halfspaces(f_c0, B_c, nominal, contact)
-    cont = polytope_from_halfspaces(np.vstack([Ac, Ab]), np.concatenate([bc, bb]), "W_e_c")
-    feasible = polytope_from_halfspaces(np.vstack([At, Ac, Ab]), np.concatenate([bt, bc, bb]), "W_e")
+    cont = polytope_from_halfspaces(np.vstack([Ac, Ab]), np.concatenate([bc, bb]), "W_e_c", hints)
+    feasible = polytope_from_halfspaces(np.vstack([At, Ac, Ab]), np.concatenate([bt, bc, bb]), "W_e",
+                                        (*hints, torque.interior, cont.interior))
     return WrenchPolytopes(desired, torque, cont, feasible, lo, hi)
 
 
