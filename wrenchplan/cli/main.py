@@ -8,7 +8,9 @@ import click
 
 from .. import __version__
 from .check_polytope import check_polytope
+from .report import report
 from .solve import solve
+from .verify import verify
 
 
 @click.group()
@@ -27,6 +29,8 @@ def cli(verbose: int, quiet: bool) -> None:
 
 cli.add_command(check_polytope)
 cli.add_command(solve)
+cli.add_command(verify)
+cli.add_command(report)
 
 
 def main() -> None:  # console-script entry point

@@ -1,0 +1,255 @@
+"""Per-vertex figures of ``W_e^d``: normalized joint torques (thesis Figs. 3.21c/d), the support
+force against its box or friction cone, and the slack of every constraint.
+
+Pure functions on arrays (as stored in ``solution.json``: ``check.vertices``); the binding
+(vertex, constraint) pair is highlighted in each.
+"""
+
+from __future__ import annotations
+
+from typing import List, Sequence, Tuple
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.colors import TwoSlopeNorm  # noqa: E402
+from matplotlib.patches import Patch, Rectangle  # noqa: E402
+
+from ..model import RobotModel  # noqa: E402
+
+BINDING = "#d62728"
+VERTEX_CMAP = "viridis"
+
+
+def arm_groups(model: RobotModel) -> List[Tuple[str, np.ndarray]]:
+    """Actuated joints split by chain: ``support arm`` (towards the support frame), ``task
+    arm`` (towards the task frame), ``shared`` (both, e.g. a torso); indices into ``tau_a``."""
+    m = model.model
+    chain = {}
+    for key, frame in (("support", model.support_frame), ("task", model.task_frame)):
+        chain[key] = set(m.supports[m.frames[frame].parentJoint])
+    groups = {"support arm": [], "task arm": [], "shared": []}
+    for k, name in enumerate(model.spec.actuated_joints):
+        j = m.getJointId(name)
+        s, t = j in chain["support"], j in chain["task"]
+        groups["shared" if s == t else ("support arm" if s else "task arm")].append(k)
+    return [(label, np.array(idx, dtype=int)) for label, idx in groups.items() if idx]
+
+
+MANY = 12  # above this many vertices: a colour bar instead of one legend entry per vertex
+
+
+def _vertex_colours(n: int) -> np.ndarray:
+    return plt.get_cmap(VERTEX_CMAP)(np.linspace(0.0, 0.92, max(n, 1)))
+
+
+def _vertex_key(fig, n: int) -> None:
+    """A colour bar of the vertex index at the right edge (for many vertices; call after
+    the layout, leaving ``right <= 0.93``)."""
+    sm = plt.cm.ScalarMappable(cmap=VERTEX_CMAP, norm=plt.Normalize(0, (n - 1) / 0.92))
+    fig.colorbar(sm, cax=fig.add_axes((0.95, 0.25, 0.012, 0.55)), label="vertex index")
+
+
+def figure_vertex_torques(tau: np.ndarray, tau0: np.ndarray, tau_min: np.ndarray, tau_max: np.ndarray,
+                          margin: float, names: Sequence[str], groups: Sequence[Tuple[str, np.ndarray]],
+                          binding: dict, unit: str = "N m") -> plt.Figure:
+    """Bars of ``(tau_i(v) - mid) / tau_lim`` per joint and vertex against +/-1 (the limits)."""
+    mid, half = 0.5 * (tau_max + tau_min), 0.5 * (tau_max - tau_min)
+    norm = (tau - mid) / half
+    n_v = len(tau)
+    cols = _vertex_colours(n_v)
+    fig, axs = plt.subplots(len(groups), 1, figsize=(13, 3.4 * len(groups)), squeeze=False)
+    width = 0.8 / n_v
+    bind_name = binding.get("constraint", "")
+    for ax, (label, idx) in zip(axs[:, 0], groups):
+        x = np.arange(len(idx))
+        for i in range(n_v):
+            bars = ax.bar(x - 0.4 + (i + 0.5) * width, norm[i, idx], width, color=cols[i],
+                          label=f"vertex {i}" if n_v <= MANY else None)
+            if i == binding.get("vertex"):
+                for b, k in zip(bars, idx):
+                    if f"tau[{names[k]}]" in bind_name:
+                        b.set_edgecolor(BINDING)
+                        b.set_linewidth(2.5)
+                        ax.annotate("binding", (b.get_x() + b.get_width() / 2, b.get_height()), color=BINDING,
+                                    ha="center", va="bottom" if b.get_height() >= 0 else "top", fontsize=8)
+        ax.scatter(x, ((tau0 - mid) / half)[idx], marker="_", s=300, color="k", zorder=3, label=r"nominal $\tau_a^*$")
+        lim = 1.0 - margin / half[idx]
+        ax.hlines([1, -1], -0.5, len(idx) - 0.5, colors="k", linewidth=1.2)
+        ax.step(np.r_[x - 0.5, x[-1] + 0.5], np.r_[lim, lim[-1]], where="post", color="k", ls=":", lw=1)
+        ax.step(np.r_[x - 0.5, x[-1] + 0.5], -np.r_[lim, lim[-1]], where="post", color="k", ls=":", lw=1)
+        ax.set_xticks(x, [names[k] for k in idx], rotation=15, fontsize=8)
+        ax.set_xlim(-0.5, len(idx) - 0.5)
+        ax.set_ylim(min(-1.15, norm[:, idx].min() - 0.1), max(1.15, norm[:, idx].max() + 0.1))
+        ax.set_ylabel(r"$(\tau - \tau_{mid}) / \tau_{lim}$ [-]")
+        ax.set_title(f"{label}: normalized joint torque at each vertex of " + r"$W_e^d$"
+                     + f" (limits ±1, dotted: torque margin {margin:g} {unit})", fontsize=10)
+        ax.grid(True, axis="y", lw=0.4, alpha=0.5)
+    handles, labels = axs[0, 0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=min(n_v + 1, 10), fontsize=8, frameon=False)
+    fig.suptitle(r"Joint torques predicted at the vertices of $W_e^d$ (thesis Figs. 3.21c/d)", fontsize=12)
+    h = fig.get_figheight()
+    fig.subplots_adjust(left=0.07, right=0.99 if n_v <= MANY else 0.93, bottom=(0.5 + 0.85) / h, top=1 - 0.8 / h,
+                        hspace=1.1 / 3.4 * 2)
+    if n_v > MANY:
+        _vertex_key(fig, n_v)
+    return fig
+
+
+def figure_vertex_contact(f_c: np.ndarray, f_c0: np.ndarray, contact: dict, margin: float, binding: dict) -> plt.Figure:
+    """Bilateral: components of ``f_c`` per vertex against the box ``+/-alpha``. Friction:
+    ``|f_t|`` against ``mu f_n`` per vertex (the cone holds where the bar is below the line)."""
+    n_v = len(f_c)
+    cols = _vertex_colours(n_v)
+    fig, ax = plt.subplots(figsize=(11, 4.2))
+    bind_v = binding.get("vertex") if binding.get("kind") == "contact" else None
+    if contact["type"] == "friction":
+        n = np.asarray(contact["normal"], dtype=float)
+        F = np.vstack([f_c0, f_c])
+        fn = F @ n
+        ft = np.linalg.norm(F - np.outer(fn, n), axis=1)
+        x = np.arange(len(F))
+        bars = ax.bar(x - 0.2, ft, 0.4, color=[(0.5, 0.5, 0.5)] + list(cols), label=r"$|f_t|$ tangential")
+        ax.bar(x + 0.2, contact["mu"] * fn, 0.4, color="none", edgecolor="k", hatch="//", label=r"$\mu f_n$ (cone bound)")
+        ax.bar(x + 0.2, np.maximum(contact["mu"] * fn - margin, 0), 0.4, color="none", edgecolor="k", ls=":",
+               label=f"$\\mu f_n$ - margin {margin:g} N")
+        if bind_v is not None:
+            bars[bind_v + 1].set_edgecolor(BINDING)
+            bars[bind_v + 1].set_linewidth(2.5)
+        step = max(1, int(np.ceil(n_v / 24)))
+        ax.set_xticks(x[::step], (["nominal $f_c^*$"] + [f"v{i}" for i in range(n_v)])[::step])
+        ax.set_ylabel("force [N]")
+        ax.set_title(f"Support force in the friction cone, $\\mu$ = {contact['mu']:g} "
+                     r"(applied by the hand on the surface; $f_n = f_c \cdot n_c$)", fontsize=10)
+    else:
+        rows = f_c.shape[1]
+        labels = ["$f_x$", "$f_y$", "$f_z$", "$m_x$", "$m_y$", "$m_z$"][:rows]
+        bound = np.array([contact["alpha"]] * 3 + [contact.get("alpha_moment", 0.0)] * (rows - 3))
+        x = np.arange(rows)
+        width = 0.8 / (n_v + 1)
+        ax.bar(x - 0.4 + 0.5 * width, f_c0 / bound, width, color="0.5", label="nominal $f_c^*$")
+        for i in range(n_v):
+            bars = ax.bar(x - 0.4 + (i + 1.5) * width, f_c[i] / bound, width, color=cols[i],
+                          label=f"vertex {i}" if n_v <= MANY else None)
+            if i == bind_v:
+                for b, lab in zip(bars, ["fx", "fy", "fz", "mx", "my", "mz"]):
+                    if f"f_c[{lab}]" in binding["constraint"]:
+                        b.set_edgecolor(BINDING)
+                        b.set_linewidth(2.5)
+        ax.hlines([1, -1], -0.5, rows - 0.5, colors="k")
+        lim = 1 - margin / bound[0]
+        ax.hlines([lim, -lim], -0.5, rows - 0.5, colors="k", linestyles=":")
+        ax.set_xticks(x, labels)
+        ax.set_xlim(-0.5, rows - 0.5)
+        ax.set_ylabel(r"$f_c / \alpha$ [-]")
+        ax.set_title(f"Support wrench against the box |f_c| <= alpha = {contact['alpha']:g} N (±1; dotted: contact margin "
+                     f"{margin:g} N)", fontsize=10)
+    ax.grid(True, axis="y", lw=0.4, alpha=0.5)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    fig.suptitle(r"Support contact force at the vertices of $W_e^d$", fontsize=12)
+    fig.tight_layout(rect=(0, 0, 0.93 if n_v > MANY else 1.0, 1))
+    if n_v > MANY and contact["type"] != "friction":
+        _vertex_key(fig, n_v)
+    return fig
+
+
+def _short(name: str) -> str:
+    return name.replace("tau[", "").replace("]", "", 1) if name.startswith("tau[") else name
+
+
+def figure_vertex_slack(slacks: np.ndarray, names: Sequence[str], units: Sequence[str], kinds: Sequence[str],
+                        scales: np.ndarray, binding: dict) -> plt.Figure:
+    """Heat maps of the slack of every (constraint, vertex), one per kind. Colour: slack over
+    the constraint's half range ``scales`` (``tau_lim``, ``alpha``); text: the slack itself."""
+    kinds_present = [k for k in ("torque", "contact") if k in kinds]
+    heights = [max(1.2, 0.24 * sum(1 for k in kinds if k == kind)) for kind in kinds_present]
+    fig, axs = plt.subplots(len(kinds_present), 1, figsize=(12, sum(heights) + 1.6 * len(kinds_present)), squeeze=False,
+                            gridspec_kw={"height_ratios": heights})
+    bind_j = list(names).index(binding["constraint"]) if binding.get("constraint") in names else None
+    for ax, kind in zip(axs[:, 0], kinds_present):
+        cols = [j for j, k in enumerate(kinds) if k == kind]
+        S = slacks[:, cols].T
+        rel = S / np.asarray(scales, dtype=float)[cols][:, None]
+        im = ax.imshow(rel, aspect="auto", cmap="RdYlGn", norm=TwoSlopeNorm(vmin=-1.0, vcenter=0.0, vmax=1.0),
+                       interpolation="nearest")
+        ax.set_yticks(range(len(cols)), [_short(names[j]) + f" [{units[j]}]" for j in cols], fontsize=7)
+        step = max(1, int(np.ceil(S.shape[1] / 32)))
+        ax.set_xticks(range(0, S.shape[1], step), [f"v{i}" for i in range(0, S.shape[1], step)], fontsize=8)
+        ax.set_xlabel(r"vertex of $W_e^d$")
+        fig.colorbar(im, ax=ax, label="slack / half range [-]", fraction=0.03, pad=0.01)
+        for r in range(S.shape[0]):
+            for c in range(S.shape[1] if S.shape[1] <= 16 else 0):
+                ax.text(c, r, f"{S[r, c]:.1f}", ha="center", va="center", fontsize=6,
+                        color="w" if abs(rel[r, c]) > 0.75 else "k")
+        if bind_j in cols:
+            r, c = cols.index(bind_j), binding["vertex"]
+            ax.add_patch(Rectangle((c - 0.5, r - 0.5), 1, 1, fill=False, edgecolor=BINDING, linewidth=3))
+            ax.annotate(f"binding: {S[r, c]:.3g} {units[bind_j]}", (c + 0.5, r), xytext=(4, 0), textcoords="offset points",
+                        va="center", fontsize=8, fontweight="bold", color=BINDING,
+                        bbox={"facecolor": "w", "edgecolor": BINDING, "pad": 1.5})
+        ax.set_title(f"{kind} constraints (margins included" + ("; cell text: slack in its unit)" if S.shape[1] <= 16
+                                                                 else ")"), fontsize=10)
+    fig.legend(handles=[Patch(facecolor="none", edgecolor=BINDING, linewidth=2.5, label="binding (smallest slack)")],
+               loc="upper right", fontsize=8, frameon=False)
+    fig.suptitle("Slack of each constraint at each vertex (>= 0 holds, < 0 violated)", fontsize=12)
+    w, h = fig.get_size_inches()
+    fig.subplots_adjust(left=2.3 / w, right=1 - 0.9 / w, bottom=0.65 / h, top=1 - 0.9 / h, hspace=1.3 / (h / len(kinds_present)))
+    return fig
+
+
+# ------------------------------------------------------------------ report section
+def slack_scales(rec: dict) -> np.ndarray:
+    """Half range of each constraint of ``check.constraints`` (``tau_lim``, ``alpha``; the
+    friction cone: ``mu |f_c*|``, at least 1 N)."""
+    half = 0.5 * (np.array(rec["tau_max"], float) - np.array(rec["tau_min"], float))
+    out = list(np.repeat(half, 2))
+    c = rec["contact"]
+    for name in rec["check"]["constraints"]["names"][len(out):]:
+        if c["type"] == "friction":
+            out.append(max(c["mu"] * float(np.linalg.norm(rec["f_c"])), 1.0))
+        else:
+            out.append(c.get("alpha_moment", 1.0) if name.startswith("f_c[m") else c["alpha"])
+    return np.array(out)
+
+
+def vertex_blocks(a, to_figure) -> list:
+    """Blocks of the per-vertex section, from ``solution.json``'s ``check.vertices``."""
+    from . import Heading, Paragraph, Table, fmt_vec
+
+    rec = a.record
+    rows = rec["check"]["vertices"]
+    names = rec["check"]["constraints"]["names"]
+    units = rec["check"]["constraints"]["units"]
+    kinds = ["torque" if n.startswith("tau[") else "contact" for n in names]
+    tau = np.array([r["tau_a"] for r in rows], float)
+    S = np.array([[r["slacks"][n] for n in names] for r in rows], float)
+    table = []
+    for r, s in zip(rows, S):
+        j = int(np.argmin(s))
+        fc = fmt_vec(r["f_c"], 2) if "f_c" in r else "n/a"
+        table.append([str(r["vertex"]), fmt_vec(r["f_e"], 2), fc, f"{s[j]:.3f}", f"{names[j]} [{units[j]}]"])
+    b = rec["binding"]
+    blocks = [Heading("Per vertex of W_e^d"), Paragraph(
+        f"Joint torques and support force predicted at each vertex by the linear maps of the optimized state, and the slack "
+        f"of every constraint (margins: torque {rec['margins']['torque']:g}, contact {rec['margins']['contact']:g}, "
+        f"wrench ball {rec['margins']['wrench_ball']:g}). Binding: {b['constraint']} at vertex {b['vertex']}, slack "
+        f"{b['slack']:.3f} {b['unit']}."),
+        Table("vertices", ["vertex", "f_e (N)", "f_c (N)", "min slack", "binding constraint at this vertex"], table,
+              "From solution.json (check.vertices).")]
+    unit = units[0] if units else "N m"
+    fig = figure_vertex_torques(tau, np.array(rec["tau_a"], float), np.array(rec["tau_min"], float),
+                                np.array(rec["tau_max"], float), rec["margins"]["torque"], rec["actuated_joints"],
+                                arm_groups(a.opt.model), b, unit)
+    blocks.append(to_figure("vertex_torques", fig, "Normalized joint torques (tau - mid)/tau_lim of the support and task "
+                            "arms at each vertex (bars), nominal tau_a* (black ticks), limits at ±1.", svg=True))
+    if "f_c" in rows[0]:
+        fc = np.array([r["f_c"] for r in rows], float)
+        fig = figure_vertex_contact(fc, np.array(rec["f_c"], float), rec["contact"], rec["margins"]["contact"], b)
+        what = "|f_t| against mu f_n" if rec["contact"]["type"] == "friction" else "components against the box ±alpha"
+        blocks.append(to_figure("vertex_contact", fig, f"Support force at each vertex: {what}.", svg=True))
+    fig = figure_vertex_slack(S, names, units, kinds, slack_scales(rec), b)
+    blocks.append(to_figure("vertex_slack", fig, "Slack of each constraint at each vertex; colour relative to the "
+                            "constraint's half range, text in its unit; the binding pair framed.", svg=True))
+    return blocks
