@@ -52,7 +52,9 @@ class StiffnessProblem:
         n_a = model.n_a
         self.iu = np.triu_indices(n_a)
         self.force_scale = task.contact.alpha if task.contact.type == "bilateral" else 50.0
-        self.unit_scale = None
+        self.dF = task.wrench_set.vertices - task.wrench_set.nominal
+        self.kappa = stability_margin(model, task)
+        self.max_deflection = task.solver.max_deflection
         self.ref_cost = 1.0
         x0 = self.default_x()
         self.n_ineq = len(self.inequalities(x0))
@@ -129,7 +131,10 @@ class StiffnessProblem:
         )
 
     def inequalities(self, x: np.ndarray) -> np.ndarray:
-        """``<= 0``: slacks of every vertex (3.34c/d, scaled), ``Kbar > 0`` (3.34b), ``K_e > 0``."""
+        """``<= 0``: slacks of every vertex (3.34c/d, scaled); ``Kbar > 0`` (3.34b) with the
+        stability margin ``lambda_min(Kbar) >= kappa``; ``K_e > 0``; and the deflection
+        ``|dq|_inf <= max_deflection`` at every vertex, which keeps the plan where the
+        linearisation holds (the last two margins are wrenchplan's, not the thesis's)."""
         try:
             mp, chk = self.check(x)
         except NumericalError:
@@ -138,9 +143,19 @@ class StiffnessProblem:
         s = BUFFER - (chk.slacks / scales).ravel()
         Kb = 0.5 * (mp.Kbar + mp.Kbar.T)
         Ke = 0.5 * (mp.K_e + mp.K_e.T)
-        eig_b = np.linalg.eigvalsh(Kb).min() / self.scale.min()
-        eig_e = np.linalg.eigvalsh(Ke).min() / max(np.abs(Ke).max(), 1e-9)
-        return np.concatenate([s, [1e-6 - eig_b, 1e-6 - eig_e]])
+        eig_b = (self.kappa - np.linalg.eigvalsh(Kb).min()) / self.kappa
+        eig_e = 1e-6 - np.linalg.eigvalsh(Ke).min() / max(np.abs(Ke).max(), 1e-9)
+        dq = (self.dF @ mp.B_q.T).ravel()
+        defl = (np.abs(dq) - self.max_deflection) / self.max_deflection
+        return np.concatenate([s, [eig_b, eig_e], defl])
+
+
+def stability_margin(model: RobotModel, task: TaskSpec) -> float:
+    """Required ``lambda_min(sym Kbar)`` [N m/rad]: the task's ``solver.min_stiffness_eig``
+    or, by default, half the smallest lower bound of ``K_a``."""
+    if task.solver.min_stiffness_eig is not None:
+        return task.solver.min_stiffness_eig
+    return 0.5 * float(model.K_a_bounds[0].min())
 
 
 def default_K_a(model: RobotModel) -> np.ndarray:

@@ -128,6 +128,8 @@ class SolverOptions:
     ik_seeds: int = 6
     K_a_full: bool = False
     restoration_rounds: int = 4
+    min_stiffness_eig: Optional[float] = None
+    max_deflection: float = 0.1
 
 
 @dataclass(frozen=True)

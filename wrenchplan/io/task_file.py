@@ -129,7 +129,8 @@ def _contact(sec: Section, surface: Surface) -> ContactSpec:
 
 
 def _solver(sec: Section) -> SolverOptions:
-    sec.allow(("seed", "weights", "max_evals", "xtol_rel", "pose_tol", "ik_max_steps", "ik_seeds", "K_a"))
+    sec.allow(("seed", "weights", "max_evals", "xtol_rel", "pose_tol", "ik_max_steps", "ik_seeds", "K_a",
+               "restoration_rounds", "min_stiffness_eig", "max_deflection"))
     w = sec.section("weights", {})
     w.allow(("tau", "f_c", "geo"))
     ev = sec.section("max_evals", {})
@@ -145,6 +146,9 @@ def _solver(sec: Section) -> SolverOptions:
         ik_max_steps=sec.number("ik_max_steps", d.ik_max_steps, integer=True, positive=True),
         ik_seeds=sec.number("ik_seeds", d.ik_seeds, integer=True, positive=True),
         K_a_full=sec.string("K_a", "diagonal", choices=("diagonal", "full")) == "full",
+        restoration_rounds=sec.number("restoration_rounds", d.restoration_rounds, integer=True, low=0),
+        min_stiffness_eig=sec.number("min_stiffness_eig", positive=True) if sec.has("min_stiffness_eig") else None,
+        max_deflection=sec.number("max_deflection", d.max_deflection, positive=True),
     )
 
 
