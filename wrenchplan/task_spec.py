@@ -129,7 +129,7 @@ class SolverOptions:
     K_a_full: bool = False
     restoration_rounds: int = 4
     min_stiffness_eig: Optional[float] = None
-    max_deflection: float = 0.1
+    max_deflection: float = 0.05
 
 
 @dataclass(frozen=True)
