@@ -154,6 +154,18 @@ def zoom_window(desired: Polytope, pair: Tuple[int, int], factor: float = 1.8, f
     return np.vstack([mid - half, mid + half])
 
 
+def section_window(slices: Dict[str, Optional[np.ndarray]], desired: Polytope, pair: Tuple[int, int]) -> np.ndarray:
+    """A view holding the ``W_e^d`` projection and the whole ``W_e`` slice (padded 10 %), so
+    the reader sees how far the feasible set reaches beyond the desired one."""
+    pts = [desired.vertices[:, list(pair)]]
+    if slices.get("W_e") is not None and len(slices["W_e"]):
+        pts.append(slices["W_e"])
+    P = np.vstack(pts)
+    lo, hi = P.min(axis=0), P.max(axis=0)
+    pad = np.maximum(0.1 * (hi - lo), 2.0)
+    return np.vstack([lo - pad, hi + pad])
+
+
 def finish(fig: plt.Figure, keys, title: str, layout: bool = True) -> plt.Figure:
     """Title on top, the legend of ``keys`` in a strip of fixed height at the bottom."""
     h = fig.get_figheight()
@@ -213,7 +225,7 @@ def figure_sections(sets: Dict[str, Polytope], points: Sequence[Tuple[str, np.nd
             slices = sections_at(sets, point, pair)
             note = "" if slices.get("W_e_d") is not None else r" ($W_e^d$ slice is flat)"
             plane = "".join(AXES[k % 3] for k in pair)
-            draw_sections_2d(axs[r, c], slices, point[list(pair)], zoom_window(desired, pair),
+            draw_sections_2d(axs[r, c], slices, point[list(pair)], section_window(slices, desired, pair),
                              axis_label(pair[0], dim), axis_label(pair[1], dim),
                              f"{group} section {plane} through\n{lab}{note}")
     return finish(fig, sets.keys(), title)
