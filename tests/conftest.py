@@ -17,6 +17,16 @@ ROBOTS = ROOT / "robots"
 DATA = Path(__file__).resolve().parent / "data"
 TINY_TASK = DATA / "tiny_task.yaml"
 
+# an equilibrium state of the tiny robot for tests/data/tiny_task.yaml (q = 0, f_e* = 10 N
+# along x balanced by the support, 0.5 kg above each z joint)
+G_Z = 0.5 * 9.81
+TINY_STATE = {
+    "q": [0.0] * 7,
+    "tau_a": [-10.0, 0.0, G_Z, 10.0, 0.0, G_Z],
+    "f_c": [-10.0, 0.0, 0.0],
+    "K_a": [300.0, 400.0, 500.0, 600.0, 700.0, 800.0],
+}
+
 # Panda "ready" pose of example-robot-data, well inside the joint limits.
 PANDA_READY = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])
 

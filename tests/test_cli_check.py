@@ -14,15 +14,7 @@ from wrenchplan.check import check_files
 from wrenchplan.cli.main import cli
 from wrenchplan.io.results import check_summary
 
-from conftest import ROBOTS, TINY_TASK
-
-G_Z = 0.5 * 9.81
-STATE = {
-    "q": [0.0] * 7,
-    "tau_a": [-10.0, 0.0, G_Z, 10.0, 0.0, G_Z],
-    "f_c": [-10.0, 0.0, 0.0],
-    "K_a": [300.0, 400.0, 500.0, 600.0, 700.0, 800.0],
-}
+from conftest import ROBOTS, TINY_STATE as STATE, TINY_TASK
 
 
 def write_yaml(path, data):

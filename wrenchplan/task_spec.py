@@ -8,13 +8,7 @@ from typing import Optional, Tuple
 
 import numpy as np
 
-
-def _frozen(arr) -> Optional[np.ndarray]:
-    if arr is None:
-        return None
-    out = np.array(arr, dtype=float)
-    out.setflags(write=False)
-    return out
+from .arrays import readonly
 
 
 @dataclass(frozen=True)
@@ -40,7 +34,7 @@ class ContactSpec:
     pyramid_facets: int = 8
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "normal", _frozen(self.normal))
+        object.__setattr__(self, "normal", readonly(self.normal))
 
 
 @dataclass(frozen=True)
@@ -68,9 +62,9 @@ class Surface:
 
     def __post_init__(self) -> None:
         for name in ("point", "normal", "end", "u_axis"):
-            object.__setattr__(self, name, _frozen(getattr(self, name)))
+            object.__setattr__(self, name, readonly(getattr(self, name)))
         if self.normal is not None and self.u_axis is not None:
-            object.__setattr__(self, "v_axis", _frozen(np.cross(self.normal, self.u_axis)))
+            object.__setattr__(self, "v_axis", readonly(np.cross(self.normal, self.u_axis)))
 
 
 @dataclass(frozen=True)
@@ -103,8 +97,8 @@ class WrenchSet:
     kind: str
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "vertices", _frozen(self.vertices))
-        object.__setattr__(self, "nominal", _frozen(self.nominal))
+        object.__setattr__(self, "vertices", readonly(self.vertices))
+        object.__setattr__(self, "nominal", readonly(self.nominal))
 
     @property
     def dim(self) -> int:
@@ -166,4 +160,4 @@ class TaskSpec:
 
     def __post_init__(self) -> None:
         for name in ("position", "orientation", "contact_point"):
-            object.__setattr__(self, name, _frozen(getattr(self, name)))
+            object.__setattr__(self, name, readonly(getattr(self, name)))

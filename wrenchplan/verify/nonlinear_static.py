@@ -29,17 +29,12 @@ from typing import Optional
 import numpy as np
 import pinocchio as pin
 
+from ..arrays import readonly
 from ..errors import InputError
 from ..model import RobotModel
 from ..state import State
 
 CLOSURES = ("least-norm", "controller")
-
-
-def _ro(a):
-    a = np.array(a, dtype=float)
-    a.setflags(write=False)
-    return a
 
 
 @dataclass(frozen=True)
@@ -67,8 +62,8 @@ def hold_at(model: RobotModel, q: np.ndarray, n_c: int, n_e: int,
     oMe = model.placement(q, model.task_frame)
     C_c = np.zeros((n_c, n_c)) if C_c is None else C_c
     C_e = np.zeros((n_e, n_e)) if C_e is None else C_e
-    return Hold(_ro(oMc.translation), _ro(oMe.translation), _ro(oMc.rotation), _ro(oMe.rotation),
-                _ro(C_c), _ro(C_e))
+    return Hold(readonly(oMc.translation), readonly(oMe.translation), readonly(oMc.rotation), readonly(oMe.rotation),
+                readonly(C_c), readonly(C_e))
 
 
 @dataclass(frozen=True)
@@ -245,7 +240,7 @@ def solve_static(prob: StaticProblem, x0: Optional[np.ndarray] = None, tol: floa
     r, rp, st = _measures(prob, F, S)
     ok = bool(np.all(np.isfinite(x)) and r <= tol and rp <= pose_tol and st <= tol)
     q, f_c, tau_p = prob.split(x)
-    return Equilibrium(_ro(q), _ro(f_c), _ro(tau_p), _ro(prob.tau_a(q, tau_p)), ok, it, r, rp, st)
+    return Equilibrium(readonly(q), readonly(f_c), readonly(tau_p), readonly(prob.tau_a(q, tau_p)), ok, it, r, rp, st)
 
 
 def solve_with_continuation(model: RobotModel, state: State, f_e0: np.ndarray, f_e: np.ndarray,
