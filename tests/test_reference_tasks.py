@@ -108,3 +108,23 @@ def test_unoptimized_state_is_reported_and_checked(solutions, name):
     resid[im.act] -= tau_a
     assert np.abs(resid).max() < 1e-6
     assert isinstance(un["feasible"], bool) and un["binding"]["constraint"]
+
+
+@pytest.mark.parametrize("name", TASKS)
+def test_report_builds_for_every_reference_task(solutions, name, tmp_path):
+    """issue 4: the report builds for each reference plan; its figures exist and the
+    verdict and margin it prints are those of solution.json."""
+    import re
+
+    from wrenchplan.report.build import build_report
+
+    _, folder = solutions[name]
+    sol = json.loads((folder / "solution.json").read_text())
+    out = tmp_path / "report"
+    build_report(folder, out=out)
+    md = (out / "report.md").read_text()
+    for ref in re.findall(r"\]\((figures/[^)]+)\)", md):
+        assert (out / ref).is_file(), ref
+    html = (out / "report.html").read_text()
+    assert "<script" not in html.lower() and 'src="data:image/png;base64,' in html
+    assert ("FEASIBLE" in md.upper()) and f"{sol['binding']['slack']:.3f}" in md
