@@ -77,21 +77,7 @@ from wrenchplan.contact_set import contact_slack_gradient_norms, contact_slacks
 from wrenchplan.stiffness_opt import BUFFER, StiffnessProblem, solve_stiffness
 from wrenchplan.task_spec import WrenchSet
 
-ROOT = Path(__file__).resolve().parents[1]
-RESULTS = ROOT / "bench" / "results"
-
-
-def provenance() -> dict:
-    """Commit and uncommitted library files at run time (the library changes under the benches)."""
-    import subprocess
-
-    def git(*a):
-        try:
-            return subprocess.run(["git", *a], cwd=ROOT, capture_output=True, text=True, timeout=10).stdout
-        except Exception:  # pragma: no cover - no git
-            return ""
-    return {"git_head": git("rev-parse", "HEAD").strip(),
-            "modified_library_files": [l[3:] for l in git("status", "--porcelain", "wrenchplan").splitlines()]}
+from _common import RESULTS, ROOT, provenance  # noqa: E402
 
 
 class WallClockCap(Exception):

@@ -55,21 +55,7 @@ from wrenchplan.stiffness import compute_stiffness_maps, effective_stiffness
 from wrenchplan.wrench_space import (box_halfspaces, clip_box, compute_wrench_polytopes,
                                      mapped_contact_halfspaces, torque_halfspaces)
 
-ROOT = Path(__file__).resolve().parents[1]
-RESULTS = ROOT / "bench" / "results"
-
-
-def provenance() -> dict:
-    """Commit and uncommitted library files at run time (the library changes under the benches)."""
-    import subprocess
-
-    def git(*a):
-        try:
-            return subprocess.run(["git", *a], cwd=ROOT, capture_output=True, text=True, timeout=10).stdout
-        except Exception:  # pragma: no cover - no git
-            return ""
-    return {"git_head": git("rev-parse", "HEAD").strip(),
-            "modified_library_files": [l[3:] for l in git("status", "--porcelain", "wrenchplan").splitlines()]}
+from _common import RESULTS, ROOT, provenance  # noqa: E402
 
 
 def panda_fixed_base():

@@ -36,21 +36,9 @@ import numpy as np
 from wrenchplan.check import load_task_and_model
 from wrenchplan.solve import solve_task
 
-ROOT = Path(__file__).resolve().parents[1]
-RESULTS = ROOT / "bench" / "results"
+from _common import RESULTS, ROOT, provenance  # noqa: E402
 
 
-def provenance() -> dict:
-    """Commit and uncommitted library files at run time (the library changes under the benches)."""
-    import subprocess
-
-    def git(*a):
-        try:
-            return subprocess.run(["git", *a], cwd=ROOT, capture_output=True, text=True, timeout=10).stdout
-        except Exception:  # pragma: no cover - no git
-            return ""
-    return {"git_head": git("rev-parse", "HEAD").strip(),
-            "modified_library_files": [l[3:] for l in git("status", "--porcelain", "wrenchplan").splitlines()]}
 STAGES = ("ik", "config", "stiffness", "check", "unoptimized", "total")
 
 
