@@ -58,7 +58,7 @@ def plan_record(plan) -> dict:
         "seed": t.solver.seed,
         "task_name": t.name,
         "task_file": str(Path(t.source).resolve()),
-        "robot_file": m.spec.source and str(Path(m.spec.source).resolve()),
+        "robot_file": str(Path(m.spec.source).resolve()),
         "robot": m.spec.name,
         "urdf": str(m.spec.urdf),
         "package_dirs": [str(p) for p in m.spec.package_dirs],
