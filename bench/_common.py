@@ -19,3 +19,11 @@ def provenance() -> dict:
             return ""
     return {"git_head": git("rev-parse", "HEAD").strip(),
             "modified_library_files": [line[3:] for line in git("status", "--porcelain", "wrenchplan").splitlines()]}
+
+
+def publish(out: Path, md: str) -> int:
+    """Write the markdown summary beside ``out`` (the JSON file) and print it."""
+    out.with_suffix(".md").write_text(md + "\n")
+    print(md)
+    print(f"\nwritten {out}")
+    return 0

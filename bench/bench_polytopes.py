@@ -55,7 +55,7 @@ from wrenchplan.stiffness import compute_stiffness_maps, effective_stiffness
 from wrenchplan.wrench_space import (box_halfspaces, clip_box, compute_wrench_polytopes,
                                      mapped_contact_halfspaces, torque_halfspaces)
 
-from _common import RESULTS, ROOT, provenance  # noqa: E402
+from _common import RESULTS, ROOT, provenance, publish  # noqa: E402
 
 
 def panda_fixed_base():
@@ -278,11 +278,7 @@ def main(argv=None) -> int:
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(res, indent=1, default=lambda o: o.tolist() if isinstance(o, np.ndarray) else float(o)))
-    md = summary_markdown(res)
-    out.with_suffix(".md").write_text(md + "\n")
-    print(md)
-    print(f"\nwritten {out}")
-    return 0
+    return publish(out, summary_markdown(res))
 
 
 if __name__ == "__main__":

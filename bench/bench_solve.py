@@ -36,7 +36,7 @@ import numpy as np
 from wrenchplan.check import load_task_and_model
 from wrenchplan.solve import solve_task
 
-from _common import RESULTS, ROOT, provenance  # noqa: E402
+from _common import RESULTS, ROOT, provenance, publish  # noqa: E402
 
 
 STAGES = ("ik", "config", "stiffness", "check", "unoptimized", "total")
@@ -146,11 +146,7 @@ def main(argv=None) -> int:
         res["tasks"].append(bench_task(p, args.repeats))
         res["loadavg_end"] = os.getloadavg()
         out.write_text(json.dumps(res, indent=1, default=float))
-    md = summary_markdown(res)
-    out.with_suffix(".md").write_text(md + "\n")
-    print(md)
-    print(f"\nwritten {out}")
-    return 0
+    return publish(out, summary_markdown(res))
 
 
 if __name__ == "__main__":
