@@ -73,7 +73,6 @@ import numpy as np
 
 from wrenchplan.check import load_task_and_model
 from wrenchplan.cobyla import minimize_cobyla
-from wrenchplan.contact_set import contact_slack_gradient_norms, contact_slacks
 from wrenchplan.stiffness_opt import BUFFER, StiffnessProblem, solve_stiffness
 from wrenchplan.task_spec import WrenchSet
 
@@ -315,9 +314,9 @@ class DirectProblem:
         lower = tau - (m.tau_min + mg.torque) - g_tau
         s = np.empty((len(tau), 2 * self.n_a))
         s[:, 0::2], s[:, 1::2] = upper, lower
-        cs = contact_slacks(f_c, t.contact, mg.contact)
+        cs = t.contact.slacks(f_c, mg.contact)
         if B_c is not None:
-            cs = cs - self.eps * contact_slack_gradient_norms(B_c, t.contact)
+            cs = cs - self.eps * t.contact.slack_gradient_norms(B_c)
         return np.hstack([s, cs])
 
     def _inequalities(self, xK, Kbar, U, K_e_T) -> np.ndarray:

@@ -75,16 +75,13 @@ def get_state(task, model, how: str):
 
         plan = solve_task(task, model)
         st = plan.optimized.state
-        info = {"source": "solve_task (optimised plan)", "feasible": plan.feasible,
-                "min_slack": plan.optimized.analysis.check.min_slack}
+        info = {"source": "solve_task (optimised plan)", "verdict": plan.verdict.status,
+                "min_slack": plan.verdict.min_slack}
     else:
-        from wrenchplan.config_opt import solve_configuration
-        from wrenchplan.solve import initial_guess
-        from wrenchplan.stiffness_opt import default_K_a
+        from wrenchplan.seeding import initial_guess
+        from wrenchplan.unoptimized import unoptimized_state
 
-        ik = initial_guess(task=task, model=model)
-        ref = solve_configuration(model, task, ik.q, reference_only=True)
-        st = State(ref.q, ref.tau_a, ref.f_c, default_K_a(model))
+        st = unoptimized_state(model, task, initial_guess(model, task).q)
         info = {"source": "unoptimised reference state (IK + equilibrium, default K_a)"}
     info["seconds"] = time.perf_counter() - t0
     return st, info
@@ -231,7 +228,7 @@ def bench_task(name: str, how: str, repeats: int, panda) -> dict:
         "ratio_wrenchplan_over_pycapacity": stats["wrenchplan.check_state"]["median_s"] / stats["pycapacity.force_polytope"]["median_s"],
         "ratio_median_of_pairs": float(np.median(wp / pc)),
         "ratio_vs_pycapacity_with_J_and_g": stats["wrenchplan.check_state"]["median_s"] / stats["pycapacity.force_polytope+J+g"]["median_s"],
-        "feasible": chk.analysis.check.feasible,
+        "feasible": chk.verdict.accepted,
         "chebyshev_LP_calls_per_check_state": calls[0],
     }
 

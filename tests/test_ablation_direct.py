@@ -20,7 +20,8 @@ import pytest
 from wrenchplan.check import load_task_and_model
 from wrenchplan.solve import solve_task
 from wrenchplan.stiffness_opt import StiffnessProblem
-from wrenchplan.task_spec import ContactSpec, Margins
+from wrenchplan.contacts import BilateralContact, FrictionContact
+from wrenchplan.task_spec import Margins
 
 from conftest import TINY_TASK
 
@@ -44,7 +45,7 @@ def _variants(task):
     """The tiny task as shipped, with a wrench ball (unit-load blocks), and with a friction
     cone (exact cone slack, its gradient-norm ball term)."""
     ball = replace(task, margins=Margins(torque=0.5, contact=1.0, wrench_ball=1.0))
-    cone = replace(ball, contact=ContactSpec("friction", 3, np.array([-1.0, 0.0, 0.0]), mu=0.5))
+    cone = replace(ball, contact=FrictionContact(3, np.array([-1.0, 0.0, 0.0]), mu=0.5))
     return {"shipped": task, "ball": ball, "friction": cone}
 
 
@@ -106,7 +107,7 @@ def test_direct_slacks_match_check_vertices_off_the_optimum(tiny_setup):
     x = _random_x(prob, np.random.default_rng(3))
     U, _ = direct.exact_blocks(x)
     _, chk = prob.check(x)
-    assert not chk.feasible  # the scaled set does not fit: negative slacks are compared too
+    assert not chk.fits  # the scaled set does not fit: negative slacks are compared too
     np.testing.assert_allclose(direct.slacks(x, U), chk.slacks, atol=1e-9)
 
 
@@ -117,7 +118,7 @@ def test_kkt_blocks_equal_the_reduced_maps_with_nonsymmetric_K_geo(make_equilibr
     Jacobian rows, which J_c dq = 0 and J_c mu = 0 annihilate, so Kbar and Kbar^T give the
     same blocks here; the direct form uses Kbar^T as the derivation says.)"""
     task, model = load_task_and_model(Path(__file__).resolve().parents[1] / "tasks" / "bilateral_I.yaml")
-    task = replace(task, contact=ContactSpec("bilateral", 6, np.array([-1.0, 0.0, 0.0]), alpha=70.0, alpha_moment=10.0),
+    task = replace(task, contact=BilateralContact(6, np.array([-1.0, 0.0, 0.0]), alpha=70.0, alpha_moment=10.0),
                    margins=Margins(torque=0.5, contact=2.0, wrench_ball=1.0))
     rng = np.random.default_rng(11)
     mid = 0.5 * (model.q_lower + model.q_upper)

@@ -45,7 +45,7 @@ def test_feasible_exit_0_and_json_matches_library(tmp_path, state_file):
     assert "FEASIBLE" in res.output
     data = json.loads((out / "check.json").read_text())
     lib = check_summary(check_files(TINY_TASK, state_file))
-    assert data["feasible"] is True and data["verdict"] == "feasible"
+    assert data["feasible"] is True and data["verdict"]["status"] == "feasible"
     assert data["min_slack"] == pytest.approx(lib["min_slack"], abs=1e-12)
     assert data["binding"] == json.loads(json.dumps(lib["binding"]))
     np.testing.assert_allclose(data["K_e"], lib["K_e"], rtol=1e-12)

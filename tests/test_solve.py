@@ -62,7 +62,7 @@ def test_infeasible_task_is_a_result_not_a_crash(tmp_path):
     res = run("solve", task, "--out", tmp_path / "o")
     assert res.exit_code == 1, res.output
     sol = json.loads((tmp_path / "o" / "solution.json").read_text())
-    assert sol["verdict"] == "infeasible" and sol["min_slack"] < 0
+    assert sol["verdict"]["status"] == "infeasible" and sol["min_slack"] < 0
     assert sol["binding"]["kind"] == "torque" and "INFEASIBLE" in res.output
 
 

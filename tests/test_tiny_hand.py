@@ -260,7 +260,7 @@ def test_slack_table_by_hand(task_and_models, limits, kset, margins):
     expected = hand_slacks(model, K_a, task.contact.alpha, V, margins)
     np.testing.assert_allclose(chk.slacks, expected, atol=1e-9)
     assert chk.min_slack == pytest.approx(expected.min(), abs=1e-9)
-    assert chk.feasible == bool(expected.min() >= 0)
+    assert chk.fits == bool(expected.min() >= 0)
     b = chk.binding
     assert b["slack"] == pytest.approx(expected.min(), abs=1e-9)
     assert expected[b["vertex"], EXPECTED_NAMES.index(b["constraint"])] == pytest.approx(expected.min(), abs=1e-9)
@@ -274,7 +274,7 @@ def test_infeasible_contact_by_hand(task_and_models):
     gamma = hand(model, K_a)[0]
     task = dataclasses.replace(task, contact=dataclasses.replace(task.contact, alpha=11.0))
     chk = analyze_state(model, task, _state(model, K_a)).check
-    assert not chk.feasible
+    assert not chk.fits
     viol = chk.violations()
     assert {(r["vertex"], r["constraint"]) for r in viol} == {(i, "f_c[fx] lower") for i in (4, 5, 6, 7)}
     for r in viol:

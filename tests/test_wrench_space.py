@@ -1,4 +1,4 @@
-"""Wrench polytopes (wrenchplan/wrench_space.py, polytope.py, contact_set.py): the sets agree
+"""Wrench polytopes (wrenchplan/wrench_space.py, polytope.py, contacts/): the sets agree
 with the constraints evaluated directly from B_tau and B_c, the friction pyramid is inscribed
 in the exact cone, and Polytope basics."""
 
@@ -8,10 +8,9 @@ import numpy as np
 import pytest
 from scipy.spatial import ConvexHull
 
-from wrenchplan.contact_set import contact_halfspaces, contact_slacks, tangent_basis
+from wrenchplan.contacts import BilateralContact, FrictionContact, tangent_basis
 from wrenchplan.polytope import box_halfspaces, polytope_from_halfspaces, polytope_from_vertices
 from wrenchplan.stiffness import compute_stiffness_maps, effective_stiffness
-from wrenchplan.task_spec import ContactSpec
 from wrenchplan.wrench_set import box_set
 from wrenchplan.wrench_space import compute_wrench_polytopes, section
 
@@ -19,10 +18,10 @@ from conftest import PANDA_READY, equilibrium_state
 
 NORMAL = np.array([-1.0, 0.0, 0.0])  # support wall on the left, inward normal robot -> wall
 CONTACTS = {
-    "friction": ContactSpec("friction", 3, NORMAL, mu=0.5, pyramid_facets=8),
-    "friction16": ContactSpec("friction", 3, NORMAL, mu=0.8, pyramid_facets=16),
-    "box": ContactSpec("bilateral", 3, NORMAL, alpha=40.0),
-    "box6": ContactSpec("bilateral", 6, NORMAL, alpha=40.0, alpha_moment=6.0),
+    "friction": FrictionContact(3, NORMAL, mu=0.5, pyramid_facets=8),
+    "friction16": FrictionContact(3, NORMAL, mu=0.8, pyramid_facets=16),
+    "box": BilateralContact(3, NORMAL, alpha=40.0),
+    "box6": BilateralContact(6, NORMAL, alpha=40.0, alpha_moment=6.0),
 }
 
 
@@ -169,8 +168,8 @@ def test_W_e_is_the_intersection(setups):
 def test_friction_pyramid_is_inscribed_in_the_cone(k, normal):
     n = np.array(normal) / np.linalg.norm(normal)
     mu = 0.6
-    c = ContactSpec("friction", 3, n, mu=mu, pyramid_facets=k)
-    A, b = contact_halfspaces(c)
+    c = FrictionContact(3, n, mu=mu, pyramid_facets=k)
+    A, b = c.halfspaces()
     np.testing.assert_array_equal(b, 0.0)
     # cut at f_n = 1
     P = polytope_from_halfspaces(np.vstack([A, n]), np.concatenate([b, [1.0]]))
@@ -182,21 +181,21 @@ def test_friction_pyramid_is_inscribed_in_the_cone(k, normal):
     base = V[fn > 0.5]
     assert len(base) == k
     np.testing.assert_allclose(mu * (base @ n), np.linalg.norm(base - np.outer(base @ n, n), axis=1), atol=1e-9)
-    np.testing.assert_allclose(contact_slacks(base, c), 0.0, atol=1e-9)  # touches along edges
+    np.testing.assert_allclose(c.slacks(base), 0.0, atol=1e-9)  # touches along edges
     # the library's edges are the rays of _pyramid_edges
     E = _pyramid_edges(c)
     assert max(np.linalg.norm(base - e, axis=1).min() for e in E) < 1e-9
     # volume of a pyramid over the inscribed regular k-gon of radius mu
     assert P.volume == pytest.approx(k / 2 * mu ** 2 * np.sin(2 * np.pi / k) / 3, rel=1e-9)
     # a margin shrinks the pyramid: every point keeps at least `margin` of exact slack
-    Am, bm = contact_halfspaces(c, margin=0.1)
+    Am, bm = c.halfspaces(margin=0.1)
     Pm = polytope_from_halfspaces(np.vstack([Am, n]), np.concatenate([bm, [1.0]]))
-    assert np.all(contact_slacks(Pm.vertices, c) >= 0.1 - 1e-9)
+    assert np.all(c.slacks(Pm.vertices) >= 0.1 - 1e-9)
 
 
 def test_pyramid_facets_point_outward():
     c = CONTACTS["friction"]
-    A, _ = contact_halfspaces(c)
+    A, _ = c.halfspaces()
     assert np.all(A @ c.normal < 0)  # the axis is strictly inside
     assert np.all(A @ (-c.normal) > 0)  # the opposite ray is outside
 

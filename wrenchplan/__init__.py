@@ -5,7 +5,34 @@ Data flow (thesis Chapter 3, see ``shared/reference/METHOD.md``)::
     task + robot files -> specs (io) -> RobotModel (model) -> PMI IK (ik)
       -> configuration optimisation (config_opt) -> stiffness optimisation (stiffness_opt)
       -> stiffness maps (stiffness) -> polytopes (polytope, wrench_space)
-      -> feasibility check (feasibility) -> solution file, meshes, report (io, cli)
+      -> feasibility check (feasibility) -> one verdict (verdict)
+      -> solution file, meshes, report (io, report, cli)
+
+The public API (:mod:`wrenchplan.api`) is importable from here: ``load_task``,
+``load_robot``, ``solve``, ``check``, ``write_solution``, ``load_plan``, ``verify`` and the
+result types ``Plan``, ``PolytopeCheck``, ``StoredPlan``, ``Verdict``, ``State``,
+``TaskSpec``, ``RobotModel``. They are loaded on first use, so that ``import wrenchplan``
+(and ``wrenchplan --help``) stays fast.
 """
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
+
+_API = ("load_task", "load_robot", "solve", "check", "write_solution", "load_plan", "verify",
+        "Plan", "PolytopeCheck", "StoredPlan", "State", "TaskSpec", "RobotModel")
+__all__ = list(_API) + ["Verdict", "WrenchplanError", "InputError", "__version__"]
+
+
+def __getattr__(name):
+    if name in _API:
+        from . import api
+
+        return getattr(api, name)
+    if name == "Verdict":
+        from .verdict import Verdict
+
+        return Verdict
+    if name in ("WrenchplanError", "InputError"):
+        from . import errors
+
+        return getattr(errors, name)
+    raise AttributeError(f"module 'wrenchplan' has no attribute {name!r}")

@@ -6,19 +6,21 @@ optimised and unoptimised states.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Optional
 
 import numpy as np
 import pinocchio as pin
 
-from .feasibility import FeasibilityCheck, check_vertices
+from .feasibility import FeasibilityCheck, check_response
 from .model import GeometricStiffness, RobotModel
 from .state import State
 from .stiffness import StiffnessMaps, compute_stiffness_maps, effective_stiffness
 from .surface import surface_error
 from .task_spec import TaskSpec
-from .wrench_space import WrenchPolytopes, compute_wrench_polytopes
+from .verdict import Verdict, judge
+from .response import TorqueBox, VertexResponse
+from .wrench_space import WrenchPolytopes, wrench_polytopes
 
 
 @dataclass(frozen=True)
@@ -36,6 +38,8 @@ class StateAnalysis:
         maps: stiffness maps.
         check: the inclusion check (with the task's margins).
         with_contact: whether the support contact constraint was used.
+        response: the affine vertex response (``tau_a``, ``f_c`` as functions of ``f_e``).
+        verdict: the one verdict on this state (:mod:`wrenchplan.verdict`).
     """
 
     equilibrium_residual: np.ndarray
@@ -48,6 +52,8 @@ class StateAnalysis:
     maps: StiffnessMaps
     check: FeasibilityCheck
     with_contact: bool
+    response: Optional[VertexResponse] = None
+    verdict: Optional[Verdict] = None
 
     def state_problems(self, pose_tol: float = 1e-4, residual_tol: float = 1e-3) -> tuple:
         """Why the state is not a valid plan besides the vertex slacks (METHOD.md, "What a
@@ -97,11 +103,24 @@ def limit_violations(model: RobotModel, state: State, tol: float = 1e-9) -> tupl
     return tuple(out)
 
 
+def linearize(model: RobotModel, q: np.ndarray, f_c: Optional[np.ndarray], f_e: np.ndarray, K_a: np.ndarray,
+              task_rows: int, contact_rows: Optional[int], check: bool = True):
+    """The stiffness analysis at one state: ``K_geo`` (3.16, forces fixed in the world),
+    ``Kbar`` (3.15) and the maps (3.17-3.28). ``contact_rows=None``: no support contact.
+
+    Returns ``(GeometricStiffness, StiffnessMaps)``."""
+    K_geo = model.geometric_stiffness(q, f_c if contact_rows is not None else None, f_e)
+    Kbar = effective_stiffness(model.K_f_full(), model.embed_actuated(K_a), K_geo.total)
+    J_e = model.jacobian(q, model.task_frame, task_rows)
+    J_c = model.jacobian(q, model.support_frame, contact_rows) if contact_rows is not None else None
+    return K_geo, compute_stiffness_maps(Kbar, J_e, model.act_idx, K_a, model.tau_lim, J_c, check=check)
+
+
 def analyze_state(model: RobotModel, task: TaskSpec, state: State, with_contact: bool = True) -> StateAnalysis:
-    """Equilibrium (E), ``K_geo``, ``Kbar``, maps (3.17-3.28) and the vertex check (3.22/3.25)."""
+    """Equilibrium (E), ``K_geo``, ``Kbar``, maps (3.17-3.28), the vertex check (3.22/3.25)
+    and the verdict."""
     q = state.q
     f_e0 = task.wrench_set.nominal
-    c = task.contact
     f_c0 = state.f_c
     wrenches = [(model.support_frame, f_c0), (model.task_frame, f_e0)]
     tau_full = model.static_torque(q, wrenches)
@@ -111,28 +130,18 @@ def analyze_state(model: RobotModel, task: TaskSpec, state: State, with_contact:
     pos_err = oMe.translation - task.position
     rot_err = None if task.orientation is None else pin.log3(task.orientation.T @ oMe.rotation)
     p_c = model.placement(q, model.support_frame).translation
-    K_geo = model.geometric_stiffness(q, f_c0 if with_contact else None, f_e0)
-    Kbar = effective_stiffness(model.K_f_full(), model.embed_actuated(state.K_a), K_geo.total)
-    J_e = model.jacobian(q, model.task_frame, task.task_rows)
-    J_c = model.jacobian(q, model.support_frame, c.rows) if with_contact else None
-    maps = compute_stiffness_maps(Kbar, J_e, model.act_idx, state.K_a, model.tau_lim, J_c)
-    check = check_vertices(
-        task.wrench_set.vertices, f_e0, state.tau_a, maps.B_tau, model.tau_min, model.tau_max,
-        model.spec.actuated_joints, task.margins,
-        f_c0 if with_contact else None, maps.B_c, c if with_contact else None,
-        torque_unit=model.torque_units,
-    )
-    return StateAnalysis(
+    K_geo, maps = linearize(model, q, f_c0, f_e0, state.K_a, task.task_rows, task.contact.rows if with_contact else None)
+    response = VertexResponse.from_maps(maps, f_e0, state.tau_a, f_c0 if with_contact else None)
+    check = check_response(task.wrench_set.vertices, response, TorqueBox.of(model), task.margins,
+                           task.contact if with_contact else None)
+    analysis = StateAnalysis(
         residual, pos_err, rot_err, surface_error(task.surface, p_c), p_c,
-        limit_violations(model, state), K_geo, maps, check, with_contact,
+        limit_violations(model, state), K_geo, maps, check, with_contact, response,
     )
+    return replace(analysis, verdict=judge(check, analysis.state_problems(task.solver.pose_tol)))
 
 
 def polytopes_of(model: RobotModel, task: TaskSpec, state: State, analysis: StateAnalysis, clip=None) -> WrenchPolytopes:
     """The physical sets ``W_e^d``, ``W_e^tau``, ``W_e^c``, ``W_e`` of an analysed state."""
-    use_c = analysis.with_contact
-    return compute_wrench_polytopes(
-        task.wrench_set.vertices, task.wrench_set.nominal, state.tau_a, analysis.maps.B_tau,
-        model.tau_min, model.tau_max,
-        state.f_c if use_c else None, analysis.maps.B_c, task.contact if use_c else None, clip,
-    )
+    return wrench_polytopes(task.wrench_set.vertices, analysis.response, TorqueBox.of(model),
+                            task.contact if analysis.with_contact else None, clip)

@@ -30,6 +30,11 @@ class PolytopeCheck:
     analysis: StateAnalysis
     polytopes: WrenchPolytopes
 
+    @property
+    def verdict(self):
+        """The one verdict on this state (:class:`~wrenchplan.verdict.Verdict`)."""
+        return self.analysis.verdict
+
     def mesh_polytopes(self) -> Dict[str, Polytope]:
         """3D sets for meshes: the sets themselves, or force and moment sections in 6D."""
         p = self.polytopes
@@ -64,6 +69,18 @@ def check_state(model: RobotModel, task: TaskSpec, state: State, with_contact: b
     """Analyse a state and compute its wrench polytopes."""
     analysis = analyze_state(model, task, state, with_contact)
     return PolytopeCheck(model, task, state, analysis, polytopes_of(model, task, state, analysis))
+
+
+def check_stored(folder: Path, state_name: str = "optimized", with_contact: bool = True):
+    """``wrenchplan check-polytope DIR``: a stored plan's state re-checked with the task and
+    robot it was planned with; returns the check and the plan's input changes."""
+    from .io.plan_file import load_plan
+
+    stored = load_plan(Path(folder))
+    try:
+        return check_state(stored.model, stored.task, stored.state(state_name), with_contact), stored.input_changes
+    except NumericalError as exc:
+        raise InputError(f"{exc} at this state", Path(folder) / "solution.json", "K_a") from None
 
 
 def check_files(task_path: Path, state_path: Path, with_contact: bool = True) -> PolytopeCheck:

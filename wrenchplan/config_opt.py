@@ -12,7 +12,7 @@ beyond the start with the equalities given to COBYLA at the same initial step.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable, Optional
+from typing import Callable, Optional, Sequence
 
 import numpy as np
 
@@ -107,25 +107,16 @@ def solve_configuration(
     model: RobotModel,
     task: TaskSpec,
     q0: np.ndarray,
-    reference_only: bool = False,
+    terms: Sequence = (),
     progress: Optional[Callable[[int, float, float], None]] = None,
-    capacity_K_a: Optional[np.ndarray] = None,
     f_c0: Optional[np.ndarray] = None,
 ) -> ConfigResult:
-    """Solve (3.33) from the IK configuration ``q0``.
+    """Solve (3.33) from the configuration ``q0`` (and ``f_c0``, default: the least-squares
+    balance of the flexible rows of (E) with the contact's preload).
 
-    With ``reference_only`` the cost is only ``|q - q0|^2``: the *unoptimised* state of
-    thesis Sec. 3.7.1, which satisfies pose, contact, equilibrium and ``f_c in W_c`` and
-    nothing else. With ``capacity_K_a`` the cost also penalises vertices of ``W_e^d`` that
-    do not fit at that gain (feasibility restoration).
+    ``terms`` are extra cost terms (:mod:`wrenchplan.config_terms`).
     """
-    if reference_only:
-        from dataclasses import replace
-
-        task = replace(task, solver=replace(task.solver, w_tau=0.0, w_fc=0.0, w_geo=0.0))
-        problem = ConfigProblem(model, task, q_ref=np.array(q0), w_ref=1.0)
-    else:
-        problem = ConfigProblem(model, task, capacity_K_a=capacity_K_a)
+    problem = ConfigProblem(model, task, terms)
     z0 = problem.pack(q0, initial_contact_force(problem, q0) if f_c0 is None else f_c0)
     z0 = polish_equalities(problem, z0)
     lo, hi = problem.bounds()

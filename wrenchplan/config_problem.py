@@ -8,11 +8,13 @@ equality constraints. Building the problem is separate from solving it
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Sequence
 
 import numpy as np
 import pinocchio as pin
 
 from .model import RobotModel
+from .response import TorqueBox
 from .surface import closest_point
 from .task_spec import TaskSpec
 
@@ -37,24 +39,21 @@ class ConfigProblem:
 
     Cost ``w_tau |D^-1 tau_a|^2 + w_fc |f_c/s|^2 + w_geo ||K_geo^g + K_geo^e||_F^2``: the
     thesis's ``sum sigma_i^2`` with singular values, i.e. the squared Frobenius norm, and
-    torques weighted by their limits so that 12 N m wrist joints count as much as 87 N m ones.
+    torques weighted by their limits so that 12 N m wrist joints count as much as 87 N m ones;
+    plus the extra ``terms`` (:mod:`wrenchplan.config_terms`: the unoptimised state's
+    posture term, the restoration's capacity penalty), each ``term.value(problem, ev)``.
     """
 
     residual_scale = 1.0
 
-    def __init__(
-        self, model: RobotModel, task: TaskSpec, q_ref: np.ndarray | None = None, w_ref: float = 0.0,
-        capacity_K_a: np.ndarray | None = None, capacity_weight: float = 1000.0,
-    ) -> None:
+    def __init__(self, model: RobotModel, task: TaskSpec, terms: Sequence = ()) -> None:
         self.model, self.task = model, task
-        self.capacity_K_a = capacity_K_a
-        self.capacity_weight = capacity_weight
+        self.terms = tuple(terms)
         c = task.contact
         self.n_c = c.rows
-        self.force_scale = c.alpha if c.type == "bilateral" else 50.0
-        self.q_ref = q_ref
-        self.w_ref = w_ref
+        self.force_scale = c.force_scale
         self.tau_lim = model.tau_lim
+        self.box = TorqueBox.of(model)
         self.f_e = task.wrench_set.nominal
         self.n_eq = len(self.equalities(self.pack(model.neutral(), np.zeros(self.n_c))))
         self.n_ineq = len(self.inequalities(self.pack(model.neutral(), np.zeros(self.n_c))))
@@ -104,10 +103,8 @@ class ConfigProblem:
         if o.w_geo > 0:
             Kg = self.model.geometric_stiffness(ev.q, None, self.f_e)
             value += o.w_geo * np.sum((Kg.gravity + Kg.task) ** 2)
-        if self.w_ref > 0 and self.q_ref is not None:
-            value += self.w_ref * np.sum((ev.q - self.q_ref) ** 2)
-        if self.capacity_K_a is not None:
-            value += self.capacity_weight * np.sum(np.maximum(self.capacity_inequalities(ev), 0.0) ** 2)
+        for term in self.terms:
+            value += term.value(self, ev)
         return float(value)
 
     def surface_equalities(self, p: np.ndarray) -> np.ndarray:
@@ -142,13 +139,8 @@ class ConfigProblem:
                                ev.flex_residual / self.residual_scale])
 
     def contact_set_inequalities(self, f_c: np.ndarray) -> np.ndarray:
-        c, mg = self.task.contact, self.task.margins.contact
-        if c.type == "friction":
-            fn = f_c[:3] @ c.normal
-            ft = np.linalg.norm(f_c[:3] - fn * c.normal)
-            return np.array([(ft - c.mu * fn + mg) / self.force_scale])
-        bound = np.array([c.alpha] * 3 + [c.alpha_moment] * (c.rows - 3)) - mg
-        return np.concatenate([f_c - bound, -f_c - bound]) / self.force_scale
+        """``f_c in W_c`` with the contact margin, ``<= 0``, scaled by the contact's force scale."""
+        return self.task.contact.config_inequalities(f_c, self.task.margins.contact)
 
     def inequalities(self, z: np.ndarray) -> np.ndarray:
         """Torque limits (normalised), ``f_c in W_c``, surface bounds [m]: all ``<= 0``."""
@@ -156,33 +148,6 @@ class ConfigProblem:
         m, mt = self.model, self.task.margins.torque
         torque = np.concatenate([(ev.tau_a - (m.tau_max - mt)) / self.tau_lim, ((m.tau_min + mt) - ev.tau_a) / self.tau_lim])
         return np.concatenate([torque, self.contact_set_inequalities(ev.f_c), self.surface_inequalities(ev.contact_point)])
-
-    def capacity_inequalities(self, ev: Evaluation) -> np.ndarray:
-        """Vertex slacks of ``W_e^d`` (3.22/3.25) at ``q`` with ``K_a`` held at
-        ``capacity_K_a``, scaled like the stiffness problem, as ``<= 0`` values. They enter
-        the cost as a quadratic penalty ``capacity_weight * sum max(v, 0)^2`` in the
-        feasibility-restoration rounds of :func:`wrenchplan.solve.solve_task` (not in the
-        thesis's 3.33)."""
-        from .errors import NumericalError
-        from .feasibility import check_vertices
-        from .stiffness import compute_stiffness_maps, effective_stiffness
-        from .stiffness_opt import BUFFER
-
-        m, t = self.model, self.task
-        K_a = self.capacity_K_a
-        n_v = len(t.wrench_set.vertices)
-        n_cols = 2 * m.n_a + (1 if t.contact.type == "friction" else 2 * t.contact.rows)
-        try:
-            Kg = m.geometric_stiffness(ev.q, ev.f_c, self.f_e).total
-            Kbar = effective_stiffness(m.K_f_full(), m.embed_actuated(K_a), Kg)
-            mp = compute_stiffness_maps(Kbar, m.jacobian(ev.q, m.task_frame, t.task_rows), m.act_idx, K_a, m.tau_lim,
-                                        m.jacobian(ev.q, m.support_frame, t.contact.rows), check=False)
-        except NumericalError:
-            return np.full(n_v * n_cols, 10.0)
-        chk = check_vertices(t.wrench_set.vertices, self.f_e, ev.tau_a, mp.B_tau, m.tau_min, m.tau_max,
-                             m.spec.actuated_joints, t.margins, ev.f_c, mp.B_c, t.contact)
-        scales = np.concatenate([np.repeat(self.tau_lim, 2), np.full(n_cols - 2 * m.n_a, self.force_scale)])
-        return BUFFER - (chk.slacks / scales).ravel()
 
     def equality_jacobian(self, z: np.ndarray) -> np.ndarray:
         """Analytic Jacobian of :meth:`equalities` (for the Gauss-Newton polish)."""
@@ -212,20 +177,15 @@ class ConfigProblem:
 def initial_contact_force(problem: ConfigProblem, q: np.ndarray) -> np.ndarray:
     """Least-squares ``f_c`` balancing the flexible rows of (E) at ``q`` (plus a preload).
 
-    A friction contact gets at least a preload of ``contact margin + 5 N`` along ``n_c``.
+    The contact kind adds the preload it needs (:meth:`~wrenchplan.contacts.base.ContactModel.preload`;
+    a friction contact: at least ``contact margin + 5 N`` along ``n_c``).
     """
     m, t = problem.model, problem.task
     tau0 = m.static_torque(q, [(m.task_frame, problem.f_e)])
     Jc = m.jacobian(q, m.support_frame, problem.n_c)
     A = Jc.T[m.flex_idx]
     f_c = -np.linalg.lstsq(A, tau0[m.flex_idx], rcond=None)[0] if len(m.flex_idx) else np.zeros(problem.n_c)
-    if t.contact.type == "friction":
-        n = t.contact.normal
-        fn = f_c[:3] @ n
-        need = t.margins.contact + 5.0
-        if fn < need:
-            f_c[:3] += (need - fn) * n
-    return f_c
+    return t.contact.preload(f_c, t.margins.contact)
 
 
 def nearest_surface_point(problem: ConfigProblem, p: np.ndarray) -> np.ndarray:

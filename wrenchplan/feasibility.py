@@ -9,12 +9,15 @@ feasible when every slack is >= 0. The friction cone is checked exactly, not as 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import List, Optional, Sequence
+import functools
+from typing import List, Optional
 
 import numpy as np
 
-from .contact_set import contact_constraint_names, contact_slack_gradient_norms, contact_slacks
-from .task_spec import ContactSpec, Margins
+from .arrays import readonly
+from .contacts.base import ContactModel
+from .response import TorqueBox, VertexResponse
+from .task_spec import Margins
 
 
 @dataclass(frozen=True)
@@ -40,12 +43,13 @@ class FeasibilityCheck:
     kinds: tuple
 
     def __post_init__(self) -> None:
-        for value in self.__dict__.values():
-            if isinstance(value, np.ndarray):
-                value.setflags(write=False)
+        for name in ("vertices", "tau_a", "f_c", "slacks"):
+            object.__setattr__(self, name, readonly(getattr(self, name)))
 
     @property
-    def feasible(self) -> bool:
+    def fits(self) -> bool:
+        """Every slack >= 0: ``W_e^d (+) B_eps`` lies in ``W_e``. Only one part of the verdict
+        (:mod:`wrenchplan.verdict` also weighs the state's own problems)."""
         return bool(np.all(self.slacks >= 0.0))
 
     @property
@@ -75,50 +79,51 @@ class FeasibilityCheck:
         return sorted(rows, key=lambda r: r["slack"])
 
 
-def check_vertices(
+@functools.lru_cache(maxsize=64)
+def _torque_columns(names: tuple, units: tuple):
+    """Names, units and kinds of the ``2 n_a`` torque columns (upper, lower per joint)."""
+    cols = tuple(f"tau[{n}] {side}" for n in names for side in ("upper", "lower"))
+    return cols, tuple(u for u in units for _ in (0, 1)), ("torque",) * len(cols)
+
+
+def check_response(
     vertices: np.ndarray,
-    nominal: np.ndarray,
-    tau_a0: np.ndarray,
-    B_tau: np.ndarray,
-    tau_min: np.ndarray,
-    tau_max: np.ndarray,
-    joint_names: Sequence[str],
+    response: VertexResponse,
+    box: TorqueBox,
     margins: Margins = Margins(),
-    f_c0: Optional[np.ndarray] = None,
-    B_c: Optional[np.ndarray] = None,
-    contact: Optional[ContactSpec] = None,
-    torque_unit: Sequence[str] | None = None,
+    contact: Optional[ContactModel] = None,
 ) -> FeasibilityCheck:
     """Slack of every vertex of ``W_e^d`` against ``W_e^tau`` and ``W_e^c`` (with margins).
 
     Torque slack ``tau_max - m - tau_i(v) - eps |B_tau,i|`` and the mirrored lower one; the
-    ``eps`` term is the ball ``B_eps`` of (3.22): the worst point of ``v + B_eps``.
+    ``eps`` term is the ball ``B_eps`` of (3.22): the worst point of ``v + B_eps``. The
+    contact slacks are the contact model's (exact), minus ``eps`` times their gradient
+    bound (3.25). ``contact`` is used when the response has a contact part.
     """
     V = np.atleast_2d(np.asarray(vertices, dtype=float))
-    dF = V - nominal
-    tau = tau_a0 + dF @ B_tau.T
+    tau = response.tau_a(V)
     eps = margins.wrench_ball
-    g_tau = eps * np.linalg.norm(B_tau, axis=1)
-    upper = tau_max - margins.torque - tau - g_tau
-    lower = tau - (tau_min + margins.torque) - g_tau
-    n_a = len(tau_a0)
+    g_tau = eps * np.linalg.norm(response.B_tau, axis=1)
+    upper = box.tau_max - margins.torque - tau - g_tau
+    lower = tau - (box.tau_min + margins.torque) - g_tau
+    n_a = len(response.tau_a0)
     slacks = np.empty((len(V), 2 * n_a))
     slacks[:, 0::2], slacks[:, 1::2] = upper, lower
-    names: List[str] = []
-    for name in joint_names:
-        names += [f"tau[{name}] upper", f"tau[{name}] lower"]
-    units = []
-    for k in range(n_a):
-        u = "N m" if torque_unit is None else torque_unit[k]
-        units += [u, u]
-    kinds = ["torque"] * (2 * n_a)
+    names, units, kinds = _torque_columns(box.names, box.units)
     f_c = None
-    if contact is not None:
-        f_c = f_c0 + dF @ B_c.T
-        cs = contact_slacks(f_c, contact, margins.contact) - eps * contact_slack_gradient_norms(B_c, contact)
-        cnames = contact_constraint_names(contact)
+    if contact is not None and response.with_contact:
+        f_c = response.f_c(V)
+        cs = contact.slacks(f_c, margins.contact) - eps * contact.slack_gradient_norms(response.B_c)
         slacks = np.hstack([slacks, cs])
-        names += cnames
-        units += ["N m" if "[m" in c else "N" for c in cnames]
-        kinds += ["contact"] * len(cnames)
-    return FeasibilityCheck(V, tau, f_c, slacks, tuple(names), tuple(units), tuple(kinds))
+        names = names + tuple(contact.names())
+        units = units + tuple(contact.units())
+        kinds = kinds + ("contact",) * cs.shape[1]
+    return FeasibilityCheck(V, tau, f_c, slacks, names, units, kinds)
+
+
+def check_vertices(vertices, nominal, tau_a0, B_tau, tau_min, tau_max, joint_names, margins=Margins(),
+                   f_c0=None, B_c=None, contact=None, torque_unit=None) -> FeasibilityCheck:
+    """Deprecated long form of :func:`check_response` (kept while callers move over)."""
+    units = tuple(torque_unit) if torque_unit is not None else ("N m",) * len(tau_a0)
+    response = VertexResponse(nominal, tau_a0, B_tau, f_c0, B_c if f_c0 is not None else None)
+    return check_response(vertices, response, TorqueBox(tau_min, tau_max, joint_names, units), margins, contact)

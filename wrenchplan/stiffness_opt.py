@@ -14,8 +14,9 @@ import numpy as np
 
 from .cobyla import CobylaResult, minimize_cobyla
 from .errors import NumericalError
-from .feasibility import check_vertices
+from .feasibility import check_response
 from .model import RobotModel
+from .response import TorqueBox, VertexResponse
 from .stiffness import compute_stiffness_maps, effective_stiffness
 from .task_spec import TaskSpec
 
@@ -49,9 +50,10 @@ class StiffnessProblem:
             model.jacobian(q, model.support_frame, task.contact.rows), np.asarray(tau_a), np.asarray(f_c),
         )
         self.scale = model.tau_lim
+        self.box = TorqueBox.of(model)
         n_a = model.n_a
         self.iu = np.triu_indices(n_a)
-        self.force_scale = task.contact.alpha if task.contact.type == "bilateral" else 50.0
+        self.force_scale = task.contact.force_scale
         self.dF = task.wrench_set.vertices - task.wrench_set.nominal
         self.kappa = stability_margin(model, task)
         self.max_deflection = task.solver.max_deflection
@@ -125,10 +127,8 @@ class StiffnessProblem:
     def check(self, x: np.ndarray):
         K_a, mp = self.maps(x)
         t, m = self.task, self.model
-        return mp, check_vertices(
-            t.wrench_set.vertices, t.wrench_set.nominal, self.data.tau_a0, mp.B_tau, m.tau_min, m.tau_max,
-            m.spec.actuated_joints, t.margins, self.data.f_c0, mp.B_c, t.contact,
-        )
+        return mp, check_response(t.wrench_set.vertices, VertexResponse.from_maps(mp, t.wrench_set.nominal,
+                                  self.data.tau_a0, self.data.f_c0), self.box, t.margins, t.contact)
 
     def inequalities(self, x: np.ndarray) -> np.ndarray:
         """``<= 0``: slacks of every vertex (3.34c/d, scaled); ``Kbar > 0`` (3.34b) with the

@@ -9,32 +9,11 @@ from typing import Optional, Tuple
 import numpy as np
 
 from .arrays import readonly
+from .contacts.base import ContactModel
 
 
-@dataclass(frozen=True)
-class ContactSpec:
-    """Contact model of the support hand (thesis 3.5/3.6).
-
-    Attributes:
-        type: ``"bilateral"`` (box ``|f_c|_inf <= alpha``) or ``"friction"`` (cone, ``mu``).
-        rows: 3 (point force) or 6 (grip wrench ``[force; moment]``).
-        normal: inward unit normal ``n_c`` (robot -> surface), world frame.
-        alpha: force bound of the box [N].
-        alpha_moment: moment bound of the box for 6-row grips [N m].
-        mu: friction coefficient [-].
-        pyramid_facets: facets of the inscribed pyramid used for meshes and volumes.
-    """
-
-    type: str
-    rows: int
-    normal: np.ndarray
-    alpha: float = 0.0
-    alpha_moment: float = 0.0
-    mu: float = 0.0
-    pyramid_facets: int = 8
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "normal", readonly(self.normal))
+#: the contact model of a task (one class per kind, :mod:`wrenchplan.contacts`)
+ContactSpec = ContactModel
 
 
 @dataclass(frozen=True)
@@ -82,9 +61,22 @@ class Margins:
     wrench_ball: float = 0.0
 
 
+def unique_rows(V, rel_tol: float = 1e-12) -> np.ndarray:
+    """The rows of ``V`` without repeats (first occurrence kept, order preserved): a simplex
+    with a zero delta lists ``f_e*`` once, not twice."""
+    V = np.atleast_2d(np.asarray(V, dtype=float))
+    tol = rel_tol * max(1.0, float(np.abs(V).max())) if V.size else 0.0
+    keep = []
+    for i, v in enumerate(V):
+        if not any(np.abs(v - V[j]).max() <= tol for j in keep):
+            keep.append(i)
+    return V[keep]
+
+
 @dataclass(frozen=True)
 class WrenchSet:
-    """Desired task wrench set ``W_e^d`` (3.4) as absolute vertices ``(N, n_e)``.
+    """Desired task wrench set ``W_e^d`` (3.4) as absolute vertices ``(N, n_e)`` (repeated
+    vertices are dropped).
 
     Attributes:
         vertices: absolute wrenches applied by the tool [N] / [N m].
@@ -97,7 +89,7 @@ class WrenchSet:
     kind: str
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "vertices", readonly(self.vertices))
+        object.__setattr__(self, "vertices", readonly(unique_rows(self.vertices)))
         object.__setattr__(self, "nominal", readonly(self.nominal))
 
     @property

@@ -10,7 +10,7 @@ from typing import Optional
 
 import numpy as np
 
-from .contact_set import tangent_basis
+from .contacts.base import tangent_basis
 from .task_spec import WrenchSet
 
 

@@ -12,9 +12,9 @@ from typing import Optional
 
 import numpy as np
 
-from .contact_set import contact_halfspaces
 from .polytope import Polytope, box_halfspaces, polytope_from_halfspaces, polytope_from_vertices
-from .task_spec import ContactSpec
+from .contacts.base import ContactModel
+from .response import TorqueBox, VertexResponse
 
 
 @dataclass(frozen=True)
@@ -52,9 +52,9 @@ def torque_halfspaces(tau_a0, B_tau, f_e0, tau_min, tau_max, margin=0.0):
     return A, b
 
 
-def mapped_contact_halfspaces(f_c0, B_c, f_e0, contact: ContactSpec, margin=0.0):
+def mapped_contact_halfspaces(f_c0, B_c, f_e0, contact: ContactModel, margin=0.0):
     """``A f_e <= b`` of ``f_c* + B_c (f_e - f_e*) in W_c`` (3.24), cone as pyramid."""
-    Ac, bc = contact_halfspaces(contact, margin)
+    Ac, bc = contact.halfspaces(margin)
     c = f_c0 - B_c @ f_e0
     return Ac @ B_c, bc - Ac @ c
 
@@ -66,33 +66,39 @@ def clip_box(desired_vertices: np.ndarray, nominal: np.ndarray, factor: float = 
     return nominal - half, nominal + half
 
 
-def compute_wrench_polytopes(
+def wrench_polytopes(
     desired_vertices: np.ndarray,
-    nominal: np.ndarray,
-    tau_a0: np.ndarray,
-    B_tau: np.ndarray,
-    tau_min: np.ndarray,
-    tau_max: np.ndarray,
-    f_c0: Optional[np.ndarray] = None,
-    B_c: Optional[np.ndarray] = None,
-    contact: Optional[ContactSpec] = None,
+    response: VertexResponse,
+    box: TorqueBox,
+    contact: Optional[ContactModel] = None,
     clip: Optional[tuple] = None,
 ) -> WrenchPolytopes:
-    """All task-space sets at one state (without margins: the physical sets)."""
+    """All task-space sets at one state (without margins: the physical sets): ``W_e^d``,
+    ``W_e^tau`` (3.21), ``W_e^c`` (3.24, when the response has a contact part), ``W_e`` (3.26)."""
+    nominal = response.f_e0
     lo, hi = clip if clip is not None else clip_box(desired_vertices, nominal)
     Ab, bb = box_halfspaces(lo, hi)
-    At, bt = torque_halfspaces(tau_a0, B_tau, nominal, tau_min, tau_max)
+    At, bt = torque_halfspaces(response.tau_a0, response.B_tau, nominal, box.tau_min, box.tau_max)
     desired = polytope_from_vertices(desired_vertices, "W_e_d")
     hints = (desired.interior, nominal)  # inside W_e whenever the plan is feasible
     torque = polytope_from_halfspaces(np.vstack([At, Ab]), np.concatenate([bt, bb]), "W_e_tau", hints)
-    if contact is None:
+    if contact is None or not response.with_contact:
         feasible = polytope_from_halfspaces(torque.A, torque.b, "W_e", hints)
         return WrenchPolytopes(desired, torque, None, feasible, lo, hi)
-    Ac, bc = mapped_contact_halfspaces(f_c0, B_c, nominal, contact)
+    Ac, bc = mapped_contact_halfspaces(response.f_c0, response.B_c, nominal, contact)
     cont = polytope_from_halfspaces(np.vstack([Ac, Ab]), np.concatenate([bc, bb]), "W_e_c", hints)
     feasible = polytope_from_halfspaces(np.vstack([At, Ac, Ab]), np.concatenate([bt, bc, bb]), "W_e",
                                         (*hints, torque.interior, cont.interior))
     return WrenchPolytopes(desired, torque, cont, feasible, lo, hi)
+
+
+def compute_wrench_polytopes(desired_vertices, nominal, tau_a0, B_tau, tau_min, tau_max, f_c0=None, B_c=None,
+                             contact=None, clip=None) -> WrenchPolytopes:
+    """Deprecated long form of :func:`wrench_polytopes` (kept while callers move over)."""
+    response = VertexResponse(nominal, tau_a0, B_tau, f_c0, B_c if f_c0 is not None else None)
+    names = tuple(f"joint{k}" for k in range(len(tau_a0)))
+    return wrench_polytopes(desired_vertices, response, TorqueBox(tau_min, tau_max, names, ("N m",) * len(names)),
+                            contact, clip)
 
 
 def section(poly: Polytope, fixed: np.ndarray, values: np.ndarray, name: str) -> Polytope:

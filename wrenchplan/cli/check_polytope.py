@@ -1,4 +1,4 @@
-"""``wrenchplan check-polytope TASK STATE``: the inclusion check of one state."""
+"""``wrenchplan check-polytope``: the inclusion check of one state."""
 
 from __future__ import annotations
 
@@ -7,40 +7,50 @@ from pathlib import Path
 
 import click
 
-from ..check import check_files
-from ..io.atomic import atomic_output_dir, check_writable
-from ..io.meshes import FORMATS, write_polytope_meshes
-from ..io.results import check_summary, dumps
-from .format import check_table
-from .options import json_option, library_errors, out_option, overwrite_option
+from .options import formats_option, json_option, library_errors, out_option, overwrite_option, verbosity_options
 
 
 @click.command("check-polytope")
-@click.argument("task", type=click.Path(dir_okay=False))
-@click.argument("state", type=click.Path(dir_okay=False))
+@click.argument("task", type=click.Path())
+@click.argument("state", type=click.Path(dir_okay=False), required=False)
 @out_option
 @overwrite_option
 @json_option
 @click.option("--no-contact", is_flag=True, help="Analyse without the support contact (thesis Fig. 3.8).")
-@click.option("--formats", default="ply,stl,glb", show_default=True, help="Mesh formats, comma separated.")
+@click.option("--state-name", type=click.Choice(["optimized", "unoptimized"]), default="optimized", show_default=True,
+              help="With a results folder: which of its states to check.")
+@formats_option
+@verbosity_options
 @library_errors
-def check_polytope(task, state, out, overwrite, as_json, no_contact, formats):
-    """Check that the desired wrench set of TASK fits the feasible set at STATE.
+def check_polytope(task, state, out, overwrite, as_json, no_contact, state_name, formats):
+    """Check that the desired wrench set fits the feasible set at a state.
 
-    STATE is a solution.json written by `wrenchplan solve` or a YAML/JSON file with
-    q, tau_a, f_c and K_a. Exit code 0: feasible, 1: infeasible, 2: bad input.
+    Either TASK STATE, with STATE a solution.json or a YAML/JSON file with q, tau_a, f_c and
+    K_a; or one results folder DIR written by `wrenchplan solve` (its own task, robot and
+    state, from DIR/inputs/, wherever the folder now is). Exit code 0: feasible,
+    1: infeasible, 2: bad input, 3: numerical failure.
     """
-    fmts = [f.strip().lower() for f in formats.split(",") if f.strip()]
-    bad = [f for f in fmts if f not in FORMATS]
-    if bad or not fmts:
-        raise click.BadParameter(f"unknown format(s) {bad}; valid: {', '.join(FORMATS)}", param_hint="--formats")
+    from ..check import check_files, check_stored
+    from ..io.atomic import atomic_output_dir, check_writable
+    from ..io.meshes import write_polytope_meshes
+    from ..io.results import check_summary, dumps
+    from .format import check_table
+
     if out is not None:
         check_writable(Path(out), overwrite)
-    result = check_files(Path(task), Path(state), with_contact=not no_contact)
+    if state is None:
+        if not Path(task).is_dir():
+            raise click.UsageError("give TASK STATE, or one results folder DIR")
+        result, changes = check_stored(Path(task), state_name, with_contact=not no_contact)
+    else:
+        if Path(task).is_dir():
+            raise click.BadParameter("is a folder; give a task file (or the folder alone)", param_hint="TASK")
+        result, changes = check_files(Path(task), Path(state), with_contact=not no_contact), ()
     summary = check_summary(result)
+    summary["input_changes"] = list(changes)
     if out is not None:
         with atomic_output_dir(Path(out), overwrite) as tmp:
-            summary["meshes"] = write_polytope_meshes(result.mesh_polytopes().values(), tmp, fmts)
+            summary["meshes"] = write_polytope_meshes(result.mesh_polytopes().values(), tmp, formats)
             (tmp / "check.json").write_text(dumps(summary), encoding="utf-8")
     click.echo(dumps(summary) if as_json else check_table(summary))
-    sys.exit(0 if summary["feasible"] else 1)
+    sys.exit(0 if result.verdict.accepted else 1)

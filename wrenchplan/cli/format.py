@@ -15,7 +15,7 @@ def check_table(summary: dict) -> str:
     b = summary["binding"]
     lines.append(f"task {summary['task']} on {summary['robot']} "
                  f"({summary['contact']['type']} contact{'' if summary['with_contact'] else ' ignored: --no-contact'})")
-    lines.append(f"verdict: {summary['verdict'].upper()}   margin (min slack) {b['slack']:.3f} {b['unit']}"
+    lines.append(f"verdict: {summary['verdict']['status'].upper()}   margin (min slack) {b['slack']:.3f} {b['unit']}"
                  f"   binding: {b['constraint']} at vertex {b['vertex']}")
     by_kind = ", ".join(f"{k} {v:.3f}" for k, v in summary["min_slack_by_kind"].items())
     lines.append(f"min slack by kind: {by_kind}")
@@ -40,6 +40,8 @@ def check_table(summary: dict) -> str:
                  f"surface error {sc['contact_surface_error']:.2e} m, min eig Kbar {sc['Kbar_min_eig']:.1f}, K_e {sc['K_e_min_eig']:.1f}")
     if summary["state_problems"]:
         lines.append("NOT A VALID PLAN: " + "; ".join(summary["state_problems"]))
+    for change in summary.get("input_changes", []):
+        lines.append("CHANGED INPUT: " + change)
     return "\n".join(lines)
 
 
@@ -48,7 +50,7 @@ def plan_table(record: dict, out_dir) -> str:
     lines = [f"task {record['task_name']} on {record['robot']} ({record['contact']['type']} contact) -> {out_dir}"]
     for label, r in (("optimized", record), ("unoptimized", record["unoptimized"])):
         b = r["binding"]
-        lines.append(f"{label:<12} {'FEASIBLE' if r['feasible'] else 'INFEASIBLE':<11} min slack {b['slack']:9.3f} {b['unit']:<4}"
+        lines.append(f"{label:<12} {r['verdict']['status'].upper():<11} min slack {b['slack']:9.3f} {b['unit']:<4}"
                      f" binding {b['constraint']} (vertex {b['vertex']})")
         if r["state_problems"]:
             lines.append(" " * 13 + "problems: " + "; ".join(r["state_problems"]))
@@ -58,4 +60,5 @@ def plan_table(record: dict, out_dir) -> str:
     lines.append("evaluations: " + ", ".join(f"{k} {v}" for k, v in e.items()))
     lines.append(f"q_f* [rad] {vec(record['q_f'], '{:.4f}')}   f_c* [N] {vec(record['f_c'])}   contact point [m] {vec(record['contact']['point'], '{:.3f}')}")
     lines.append("K_a* diag [N m/rad] " + vec(np.diag(np.array(record['K_a'])), "{:.1f}"))
+    lines.append("tau_a* [N m] " + vec(record["tau_a"], "{:.2f}"))
     return "\n".join(lines)

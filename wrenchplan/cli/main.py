@@ -1,36 +1,59 @@
-"""The ``wrenchplan`` command group."""
+"""The ``wrenchplan`` command group.
+
+Subcommands are imported only when they run (``wrenchplan --help`` imports none of the
+numerical stack): :class:`LazyGroup` maps each name to ``module:function``.
+"""
 
 from __future__ import annotations
 
-import logging
+import importlib
 
 import click
 
 from .. import __version__
-from .check_polytope import check_polytope
-from .report import report
-from .solve import solve
-from .verify import verify
+from .options import set_verbosity
+
+COMMANDS = {
+    "solve": ("wrenchplan.cli.solve", "solve", "Find q*, K_a* for a task and check the plan."),
+    "check-polytope": ("wrenchplan.cli.check_polytope", "check_polytope", "Check that W_e^d fits W_e at a state."),
+    "verify": ("wrenchplan.cli.verify", "verify", "Check a solved plan beyond its linearization."),
+    "report": ("wrenchplan.cli.report", "report", "HTML/Markdown report of a solution folder."),
+}
 
 
-@click.group()
+class LazyGroup(click.Group):
+    """A group whose commands are imported on first use."""
+
+    def list_commands(self, ctx):
+        return sorted(COMMANDS)
+
+    def get_command(self, ctx, name):
+        if name not in COMMANDS:
+            return None
+        module, attr, _ = COMMANDS[name]
+        return getattr(importlib.import_module(module), attr)
+
+    def format_commands(self, ctx, formatter):
+        rows = [(name, COMMANDS[name][2]) for name in self.list_commands(ctx)]
+        with formatter.section("Commands"):
+            formatter.write_dl(rows)
+
+
+@click.group(cls=LazyGroup)
 @click.version_option(__version__, prog_name="wrenchplan")
-@click.option("-v", "--verbose", count=True, help="More progress on stderr.")
-@click.option("-q", "--quiet", is_flag=True, help="No progress on stderr.")
-def cli(verbose: int, quiet: bool) -> None:
+@click.option("-v", "--verbose", count=True, help="More detail on stderr (-vv: debug). Also accepted after the command.")
+@click.option("-q", "--quiet", is_flag=True, help="No progress on stderr. Also accepted after the command.")
+@click.pass_context
+def cli(ctx, verbose: int, quiet: bool) -> None:
     """Task-wrench feasibility planning for a dual-arm robot on a flexible base.
 
     Wrenches are applied by the robot on the environment, in the world frame
-    (see the README and METHOD.md).
+    (see the README and METHOD.md). Exit codes: 0 success, 1 negative verdict,
+    2 bad input, 3 numerical or internal failure.
     """
-    level = logging.WARNING if quiet else (logging.DEBUG if verbose > 1 else logging.INFO)
-    logging.basicConfig(level=level, format="%(message)s")
-
-
-cli.add_command(check_polytope)
-cli.add_command(solve)
-cli.add_command(verify)
-cli.add_command(report)
+    obj = ctx.ensure_object(dict)
+    obj["quiet"] = quiet
+    set_verbosity(verbose, quiet)
 
 
 def main() -> None:  # console-script entry point

@@ -1,4 +1,8 @@
-"""Atomic output directories: write to a temporary sibling, move into place at the end."""
+"""Atomic outputs: write to a temporary sibling, move into place at the end.
+
+Folders and files get the permissions an ordinary ``mkdir``/``open`` would give under the
+process's umask (``tempfile`` alone would make them private, 0700/0600).
+"""
 
 from __future__ import annotations
 
@@ -7,9 +11,15 @@ import os
 import shutil
 import tempfile
 from pathlib import Path
-from typing import Iterator
+from typing import Iterator, Mapping
 
 from ..errors import InputError
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
 
 
 def check_writable(final: Path, overwrite: bool) -> None:
@@ -23,13 +33,14 @@ def atomic_output_dir(final: Path, overwrite: bool = False) -> Iterator[Path]:
     """Yield a temporary directory that replaces ``final`` only if the block succeeds.
 
     On any exception, ``KeyboardInterrupt`` included, the temporary directory is removed
-    and ``final`` is left as it was.
+    and ``final`` is left as it was. The folder gets mode ``0777 & ~umask``.
     """
     final = Path(final)
     check_writable(final, overwrite)
     final.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{final.name}.tmp-", dir=final.parent))
     try:
+        os.chmod(tmp, 0o777 & ~_umask())
         yield tmp
         if final.exists():
             old = final.with_name(f".{final.name}.old-{os.getpid()}")
@@ -43,13 +54,41 @@ def atomic_output_dir(final: Path, overwrite: bool = False) -> Iterator[Path]:
         raise
 
 
+def write_files_atomic(folder: Path, files: Mapping[str, bytes], replace: tuple = ()) -> None:
+    """Add ``files`` (``{relative path: bytes}``) to the existing ``folder`` all or nothing.
+
+    Everything is first written into a temporary sibling folder; only when that succeeded
+    are the top-level entries moved into ``folder`` (the entries named in ``replace`` are
+    removed first, e.g. an old ``figures/``). An error leaves ``folder`` as it was.
+    """
+    folder = Path(folder)
+    stage = Path(tempfile.mkdtemp(prefix=".wrenchplan-stage-", dir=folder))
+    try:
+        os.chmod(stage, 0o777 & ~_umask())
+        for rel, data in files.items():
+            path = stage / rel
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_bytes(data)
+        for name in replace:
+            target = folder / name
+            if target.is_dir():
+                shutil.rmtree(target)
+            elif target.exists():
+                target.unlink()
+        for entry in sorted(stage.iterdir()):
+            os.replace(entry, folder / entry.name)
+    finally:
+        shutil.rmtree(stage, ignore_errors=True)
+
+
 def write_text_atomic(path: Path, text: str) -> None:
-    """Write a file through a temporary sibling and ``os.replace``."""
+    """Write a file through a temporary sibling and ``os.replace`` (mode ``0666 & ~umask``)."""
     path = Path(path)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
     try:
         with os.fdopen(fd, "w", encoding="utf-8") as fh:
             fh.write(text)
+        os.chmod(tmp, 0o666 & ~_umask())
         os.replace(tmp, path)
     except BaseException:
         with contextlib.suppress(FileNotFoundError):

@@ -52,18 +52,13 @@ def polytope_summary(pc: PolytopeCheck) -> dict:
         "coverage_of_W_e_d": p.coverage(),
         "clip_box": {"min": p.clip_lower, "max": p.clip_upper},
         "volume_unit": "N^3" if pc.task.task_rows == 3 else "N^3 (N m)^3",
-        "friction_cone_in_volumes": (
-            f"inscribed pyramid, {pc.task.contact.pyramid_facets} facets"
-            if pc.task.contact.type == "friction" and p.contact is not None else None
-        ),
+        "friction_cone_in_volumes": pc.task.contact.mesh_note() if p.contact is not None else None,
     }
 
 
 def check_summary(pc: PolytopeCheck) -> dict:
     """Everything ``check.json`` holds."""
-    a, c = pc.analysis, pc.analysis.check
-    problems = a.state_problems(pc.task.solver.pose_tol)
-    feasible = c.feasible and not problems
+    a, c, verdict = pc.analysis, pc.analysis.check, pc.verdict
     table = []
     for i, v in enumerate(c.vertices):
         row = {"vertex": i, "f_e": v, "tau_a": c.tau_a[i], "slacks": dict(zip(c.names, c.slacks[i]))}
@@ -76,10 +71,10 @@ def check_summary(pc: PolytopeCheck) -> dict:
         "robot": pc.model.spec.name,
         "with_contact": a.with_contact,
         "contact": {"type": pc.task.contact.type, "rows": pc.task.contact.rows},
-        "verdict": "feasible" if feasible else "infeasible",
-        "feasible": feasible,
-        "wrench_set_fits": c.feasible,
-        "state_problems": list(problems),
+        "verdict": verdict.to_dict(),
+        "feasible": verdict.accepted,
+        "wrench_set_fits": verdict.wrench_set_fits,
+        "state_problems": list(verdict.state_problems),
         "min_slack": c.min_slack,
         "min_slack_by_kind": c.min_slack_by_kind(),
         "binding": c.binding,

@@ -1,5 +1,9 @@
 """``solution.json``: the plan written by ``solve`` and read by ``check-polytope``, ``report``
-and ``verify``. Format version 1; the fields named in the solve issue keep their names."""
+and ``verify`` (through :func:`wrenchplan.io.plan_file.load_plan`).
+
+Format version 2: every path is relative to the folder holding ``solution.json``; the task,
+the robot spec and the planned URDF are copied into ``inputs/`` with content hashes
+(:mod:`.plan_inputs`); ``verdict`` is the :class:`~wrenchplan.verdict.Verdict` of each state."""
 
 from __future__ import annotations
 
@@ -13,31 +17,26 @@ from .. import __version__
 from ..check import PolytopeCheck
 from ..errors import InputError
 from .meshes import FORMATS, write_polytope_meshes
+from .plan_inputs import relative_to, write_inputs
 from .results import check_summary, dumps
 
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
 REQUIRED = ("urdf", "joint_names", "flexible_joints", "K_f", "q", "actuated_joints", "tau_a", "tau_min",
             "tau_max", "K_a", "task_frame", "contact_frame", "task_pose", "contact", "f_e_nominal", "f_c",
-            "wrench_vertices", "margins", "feasible", "min_slack")
+            "wrench_vertices", "margins", "verdict", "inputs")
 
 
 def state_record(pc: PolytopeCheck) -> dict:
     """The fields of one analysed state (the optimised one or ``unoptimized``)."""
     m, t, s = pc.model, pc.task, pc.state
     summary = check_summary(pc)
-    contact = {"type": t.contact.type, "rows": t.contact.rows, "point": pc.analysis.contact_point,
-               "normal": t.contact.normal}
-    if t.contact.type == "bilateral":
-        contact["alpha"] = t.contact.alpha
-        if t.contact.rows == 6:
-            contact["alpha_moment"] = t.contact.alpha_moment
-    else:
-        contact["mu"] = t.contact.mu
+    contact = dict(t.contact.record(), point=pc.analysis.contact_point)
     return {
         "q": s.q, "tau_a": s.tau_a, "f_c": s.f_c, "K_a": s.K_a,
         "q_f": s.q[m.flex_idx],
         "contact": contact,
-        "feasible": summary["feasible"],
+        "verdict": pc.verdict.to_dict(),
+        "feasible": pc.verdict.accepted,
         "min_slack": summary["min_slack"],
         "binding": summary["binding"],
         "state_problems": summary["state_problems"],
@@ -45,8 +44,9 @@ def state_record(pc: PolytopeCheck) -> dict:
     }
 
 
-def plan_record(plan) -> dict:
-    """Everything ``solution.json`` holds for a :class:`~wrenchplan.solve.Plan`."""
+def plan_record(plan, final_folder: Path) -> dict:
+    """Everything ``solution.json`` holds for a :class:`~wrenchplan.solve.Plan`; paths are
+    relative to ``final_folder`` (where the folder will end up)."""
     m, t = plan.model, plan.task
     opt = state_record(plan.optimized)
     unopt = state_record(plan.unoptimized)
@@ -57,11 +57,10 @@ def plan_record(plan) -> dict:
         "wrenchplan_version": __version__,
         "seed": t.solver.seed,
         "task_name": t.name,
-        "task_file": str(Path(t.source).resolve()),
-        "robot_file": str(Path(m.spec.source).resolve()),
+        "task_file": relative_to(Path(t.source), final_folder),
+        "robot_file": relative_to(Path(m.spec.source), final_folder),
         "robot": m.spec.name,
-        "urdf": str(m.spec.urdf),
-        "package_dirs": [str(p) for p in m.spec.package_dirs],
+        "urdf": "inputs/robot.urdf",
         "joint_names": list(m.joint_names),
         "flexible_joints": list(m.spec.flexible_joints),
         "K_f": m.spec.K_f, "B_f": m.spec.B_f,
@@ -86,15 +85,18 @@ def plan_record(plan) -> dict:
         "rounds": list(plan.rounds),
     }
     record.update(opt)
-    record["verdict"] = "feasible" if opt["feasible"] else "infeasible"
     record["unoptimized"] = unopt
     return record
 
 
-def write_plan(plan, folder: Path, formats: Iterable[str] = FORMATS) -> dict:
-    """Write ``solution.json`` and the meshes (``unoptimized/`` for the comparison state)."""
+def write_plan(plan, folder: Path, formats: Iterable[str] = FORMATS, final_folder: Path | None = None) -> dict:
+    """Write ``solution.json``, ``inputs/`` and the meshes (``unoptimized/`` for the
+    comparison state) into ``folder``; ``final_folder`` is where ``folder`` will be moved
+    (default: ``folder`` itself), for the relative paths."""
     folder = Path(folder)
-    record = plan_record(plan)
+    final_folder = Path(final_folder) if final_folder is not None else folder
+    record = plan_record(plan, final_folder)
+    record["inputs"] = write_inputs(folder, final_folder, plan.task, plan.model)
     record["meshes"] = write_polytope_meshes(plan.optimized.mesh_polytopes().values(), folder, formats)
     sub = folder / "unoptimized"
     sub.mkdir()
@@ -124,8 +126,10 @@ def read_solution(folder_or_file: Path) -> dict:
     for key in REQUIRED:
         if key not in data:
             raise InputError("missing required key", path, key)
-    if not Path(data["urdf"]).is_file():
-        raise InputError(f"URDF not found: {data['urdf']}", path, "urdf")
+    if not isinstance(data["inputs"], dict):
+        raise InputError("must be a mapping of the plan's input files", path, "inputs")
+    if not isinstance(data["verdict"], dict):
+        raise InputError("must be a verdict mapping", path, "verdict")
     return data
 
 

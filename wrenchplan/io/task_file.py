@@ -8,7 +8,8 @@ import numpy as np
 import pinocchio as pin
 
 from .. import wrench_set as ws
-from ..task_spec import ContactSpec, Margins, SolverOptions, Surface, TaskSpec
+from ..contacts import KINDS, ContactModel
+from ..task_spec import Margins, SolverOptions, Surface, TaskSpec
 from .schema import Section, load_mapping
 
 KEYS = ("name", "robot", "description", "task", "wrench_set", "support", "contact", "margins", "solver")
@@ -102,8 +103,10 @@ def _surface(sec: Section) -> Surface:
     return Surface("bar", a, None, b)
 
 
-def _contact(sec: Section, surface: Surface) -> ContactSpec:
-    ctype = sec.string("type", choices=("bilateral", "friction"))
+def _contact(sec: Section, surface: Surface) -> ContactModel:
+    """``contact:``: the kind by ``type`` (:data:`wrenchplan.contacts.KINDS`), rows, normal."""
+    kind = KINDS[sec.string("type", choices=tuple(KINDS))]
+    sec.allow(kind.keys)
     rows = sec.number("rows", 3, integer=True)
     if rows not in (3, 6):
         raise sec.error("rows", f"must be 3 (point force) or 6 (grip wrench), got {rows}", ("3", "6"))
@@ -111,21 +114,11 @@ def _contact(sec: Section, surface: Surface) -> ContactSpec:
         normal = sec.array("normal", (3,), unit=True)
     elif surface.normal is not None:
         normal = surface.normal
-    elif ctype == "friction":
-        raise sec.error("normal", "a friction contact on a bar needs the inward normal")
+    elif kind.needs_normal:
+        raise sec.error("normal", f"a {kind.type} contact on a bar needs the inward normal")
     else:
         normal = np.array([0.0, 0.0, 1.0])
-    if ctype == "friction":
-        sec.allow(("type", "rows", "mu", "normal", "pyramid_facets"))
-        if rows != 3:
-            raise sec.error("rows", "a friction contact is a point contact: rows must be 3")
-        mu = sec.number("mu", positive=True)
-        facets = sec.number("pyramid_facets", 8, integer=True, low=3)
-        return ContactSpec("friction", 3, normal, mu=mu, pyramid_facets=facets)
-    sec.allow(("type", "rows", "alpha", "alpha_moment", "normal"))
-    alpha = sec.number("alpha", positive=True)
-    alpha_m = sec.number("alpha_moment", positive=True) if rows == 6 else 0.0
-    return ContactSpec("bilateral", rows, normal, alpha=alpha, alpha_moment=alpha_m)
+    return kind.from_section(sec, rows, normal)
 
 
 def _solver(sec: Section) -> SolverOptions:
@@ -155,7 +148,14 @@ def _solver(sec: Section) -> SolverOptions:
 def read_task(path: Path) -> TaskSpec:
     """Parse and validate a task file; the robot path is relative to the task file."""
     path = Path(path)
-    sec = Section(load_mapping(path), path)
+    return task_from_mapping(load_mapping(path), path)
+
+
+def task_from_mapping(data: dict, path: Path) -> TaskSpec:
+    """Parse and validate an already-loaded task mapping as if it were the file ``path``
+    (relative paths are taken relative to ``path``'s folder; errors name ``path``)."""
+    path = Path(path)
+    sec = Section(data, path)
     sec.allow(KEYS)
     robot = (path.parent / sec.string("robot")).resolve()
     if not robot.is_file():

@@ -1,0 +1,91 @@
+"""The public Python API of wrenchplan (the CLI is a thin layer over exactly these calls).
+
+Typical use from a notebook or a script (see ``examples/solve_and_check.py``)::
+
+    import wrenchplan as wp
+
+    task, model = wp.load_task("tasks/bilateral_III.yaml")
+    plan = wp.solve(task, model)                 # Algorithm 1: IK, (3.33), (3.34), check
+    print(plan.verdict.status, plan.verdict.min_slack, plan.verdict.binding)
+    wp.write_solution(plan, "reports/bilateral_III", overwrite=True)
+
+    stored = wp.load_plan("reports/bilateral_III")   # a results folder, moved or not
+    result = wp.check(stored.task, stored.model, stored.state())   # re-analyse a state
+    ver = wp.verify("reports/bilateral_III", simulate=True)         # beyond the linearization
+
+Units and conventions: README "Conventions" (wrenches applied by the robot on the
+environment, world frame, SI units).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Iterable, Optional, Tuple
+
+from .check import PolytopeCheck, check_state
+from .io.atomic import atomic_output_dir, check_writable
+from .io.plan_file import StoredPlan, load_plan
+from .io.robot_file import read_robot_spec
+from .io.task_file import read_task
+from .model import RobotModel
+from .solve import Plan, solve_task
+from .state import State
+from .task_spec import TaskSpec
+
+
+def load_task(path) -> Tuple[TaskSpec, RobotModel]:
+    """Read a task file and build the robot model it names (``robot:`` key)."""
+    task = read_task(Path(path))
+    return task, RobotModel(read_robot_spec(task.robot_file))
+
+
+def load_robot(path) -> RobotModel:
+    """Read a robot spec file and build its model."""
+    return RobotModel(read_robot_spec(Path(path)))
+
+
+def solve(task, model: Optional[RobotModel] = None, warm_start=None) -> Plan:
+    """Run Algorithm 1 on a task (a :class:`TaskSpec` with its model, or a task file path).
+
+    Returns a :class:`~wrenchplan.solve.Plan`; ``plan.verdict`` is the one verdict."""
+    if not isinstance(task, TaskSpec):
+        task, model = load_task(task)
+    elif model is None:
+        model = RobotModel(read_robot_spec(task.robot_file))
+    return solve_task(task, model, warm_start)
+
+
+def check(task: TaskSpec, model: RobotModel, state: State, with_contact: bool = True) -> PolytopeCheck:
+    """Analyse one state: (E), stiffness maps, the vertex check, the wrench polytopes and
+    the verdict (``result.verdict``)."""
+    return check_state(model, task, state, with_contact)
+
+
+def write_solution(plan: Plan, out_dir, overwrite: bool = False, formats: Iterable[str] = ("ply", "stl", "glb"),
+                   report: bool = False) -> dict:
+    """Write a results folder atomically (``solution.json``, ``inputs/``, meshes and, with
+    ``report``, the report); returns the ``solution.json`` record."""
+    from .io.solution_file import write_plan
+
+    out_dir = Path(out_dir)
+    check_writable(out_dir, overwrite)
+    with atomic_output_dir(out_dir, overwrite) as tmp:
+        record = write_plan(plan, tmp, formats, final_folder=out_dir)
+        if report:
+            from .report.build import build_report
+
+            build_report(tmp, display_folder=out_dir)
+    return record
+
+
+def verify(folder, samples: int = 0, simulate: bool = False, state: str = "optimized", seed: int = 0, options=None):
+    """Check a stored plan beyond its linearization (nonlinear statics, with ``simulate``
+    the closed loop); the result carries the joined verdict."""
+    from .verify.run import SimulationOptions, verify_solution
+
+    return verify_solution(Path(folder), samples=samples, simulate=simulate, state=state, seed=seed,
+                           options=options if options is not None else SimulationOptions())
+
+
+__all__ = ["load_task", "load_robot", "solve", "check", "write_solution", "load_plan", "verify",
+           "Plan", "PolytopeCheck", "StoredPlan", "State", "TaskSpec", "RobotModel"]

@@ -1,0 +1,63 @@
+"""Extra cost terms of the configuration problem (3.33), beyond the thesis's cost.
+
+Each term is a small frozen object with ``value(problem, ev) -> float`` (``ev`` an
+:class:`~wrenchplan.config_problem.Evaluation`); :class:`~wrenchplan.config_problem.ConfigProblem`
+adds them to its cost in the given order. The formulation does not know which stage uses
+which term:
+
+* :class:`PostureTerm` — ``w |q - q_ref|^2``: the *unoptimised* state of thesis Sec. 3.7.1
+  (:mod:`wrenchplan.unoptimized`), with the thesis's weights set to zero;
+* :class:`CapacityPenalty` — the vertices of ``W_e^d`` that do not fit at a fixed gain
+  ``K_a``, as ``weight * sum max(v, 0)^2`` (feasibility restoration, :mod:`wrenchplan.restoration`;
+  not in the thesis).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .analysis import linearize
+from .errors import NumericalError
+from .feasibility import check_response
+from .response import VertexResponse
+
+# required scaled slack of the capacity penalty (the same buffer as the stiffness stage's)
+CAPACITY_BUFFER = 1e-3
+
+
+@dataclass(frozen=True)
+class PostureTerm:
+    """``weight * |q - q_ref|^2`` [rad^2]."""
+
+    q_ref: np.ndarray
+    weight: float = 1.0
+
+    def value(self, problem, ev) -> float:
+        return self.weight * np.sum((ev.q - self.q_ref) ** 2)
+
+
+@dataclass(frozen=True)
+class CapacityPenalty:
+    """Vertex slacks of ``W_e^d`` (3.22/3.25) at ``q`` with ``K_a`` held fixed, scaled like
+    the stiffness problem (torques by ``tau_lim``, contact by the force scale)."""
+
+    K_a: np.ndarray
+    weight: float = 1000.0
+
+    def inequalities(self, problem, ev) -> np.ndarray:
+        """The scaled vertex slacks as values ``<= 0`` (``10`` each where ``Kbar`` is singular)."""
+        m, t = problem.model, problem.task
+        n_cols = 2 * m.n_a + len(t.contact.names())
+        try:
+            _, mp = linearize(m, ev.q, ev.f_c, problem.f_e, self.K_a, t.task_rows, t.contact.rows, check=False)
+        except NumericalError:
+            return np.full(len(t.wrench_set.vertices) * n_cols, 10.0)
+        chk = check_response(t.wrench_set.vertices, VertexResponse.from_maps(mp, problem.f_e, ev.tau_a, ev.f_c),
+                             problem.box, t.margins, t.contact)
+        scales = np.concatenate([np.repeat(problem.tau_lim, 2), np.full(n_cols - 2 * m.n_a, problem.force_scale)])
+        return CAPACITY_BUFFER - (chk.slacks / scales).ravel()
+
+    def value(self, problem, ev) -> float:
+        return self.weight * np.sum(np.maximum(self.inequalities(problem, ev), 0.0) ** 2)

@@ -1,0 +1,27 @@
+"""The *unoptimised* comparison state of thesis Sec. 3.7.1.
+
+The IK result moved to the nearest configuration that meets pose, contact, equilibrium (E)
+and ``f_c in W_c`` — (3.33) with the thesis's cost weights set to zero and the cost
+``|q - q_ik|^2`` (:class:`~wrenchplan.config_terms.PostureTerm`) — with the default gain
+``K_a`` (geometric mean of its bounds).
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from .config_opt import solve_configuration
+from .config_terms import PostureTerm
+from .model import RobotModel
+from .state import State
+from .stiffness_opt import default_K_a
+from .task_spec import TaskSpec
+
+
+def unoptimized_state(model: RobotModel, task: TaskSpec, q_ik: np.ndarray) -> State:
+    """The state the robot would take without the optimisations of Algorithm 1."""
+    plain = replace(task, solver=replace(task.solver, w_tau=0.0, w_fc=0.0, w_geo=0.0))
+    ref = solve_configuration(model, plain, q_ik, (PostureTerm(np.array(q_ik)),))
+    return State(ref.q, ref.tau_a, ref.f_c, default_K_a(model))
