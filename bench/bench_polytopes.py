@@ -50,7 +50,6 @@ import wrenchplan.polytope as wp_polytope
 from scipy.spatial import HalfspaceIntersection
 
 from wrenchplan.polytope import chebyshev_center
-from wrenchplan.state import State
 from wrenchplan.stiffness import compute_stiffness_maps, effective_stiffness
 from wrenchplan.wrench_space import (box_halfspaces, clip_box, compute_wrench_polytopes,
                                      mapped_contact_halfspaces, torque_halfspaces)

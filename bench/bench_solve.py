@@ -46,14 +46,16 @@ def one_run(task, model) -> dict:
     t0 = time.perf_counter()
     plan = solve_task(task, model)
     wall = time.perf_counter() - t0
-    opt, unopt = plan.optimized.analysis.check, plan.unoptimized.analysis.check
+    opt, unopt = plan.verdict, plan.unoptimized.verdict
     return {
         "wall_s": wall,
         "timings": dict(plan.timings),
-        "feasible": bool(plan.feasible),
+        "verdict": opt.status,
+        "feasible": opt.accepted,
         "min_slack": opt.min_slack,
         "binding": opt.binding,
-        "unoptimized_feasible": bool(unopt.feasible),
+        "unoptimized_verdict": unopt.status,
+        "unoptimized_feasible": unopt.accepted,
         "unoptimized_min_slack": unopt.min_slack,
         "evaluations": plan.evaluations,
         "stiffness_violation": plan.stiffness.max_violation,

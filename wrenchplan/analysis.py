@@ -10,7 +10,6 @@ from dataclasses import dataclass, replace
 from typing import Optional
 
 import numpy as np
-import pinocchio as pin
 
 from .feasibility import FeasibilityCheck, check_response
 from .model import GeometricStiffness, RobotModel
@@ -19,6 +18,7 @@ from .stiffness import StiffnessMaps, compute_stiffness_maps, effective_stiffnes
 from .surface import surface_error
 from .task_spec import TaskSpec
 from .verdict import Verdict, judge
+from .rotations import rotation_error
 from .response import TorqueBox, VertexResponse
 from .wrench_space import WrenchPolytopes, wrench_polytopes
 
@@ -128,7 +128,7 @@ def analyze_state(model: RobotModel, task: TaskSpec, state: State, with_contact:
     residual[model.act_idx] -= state.tau_a
     oMe = model.placement(q, model.task_frame)
     pos_err = oMe.translation - task.position
-    rot_err = None if task.orientation is None else pin.log3(task.orientation.T @ oMe.rotation)
+    rot_err = None if task.orientation is None else rotation_error(task.orientation, oMe.rotation)
     p_c = model.placement(q, model.support_frame).translation
     K_geo, maps = linearize(model, q, f_c0, f_e0, state.K_a, task.task_rows, task.contact.rows if with_contact else None)
     response = VertexResponse.from_maps(maps, f_e0, state.tau_a, f_c0 if with_contact else None)

@@ -64,6 +64,23 @@ def minimize_cobyla(
     (feasible within the tolerances first, then lowest cost), not nlopt's last iterate.
     """
     n = len(x0)
+    if inequalities is not None:
+        inequalities = _last_value_cache(inequalities)
+    try:
+        return _run(cost, x0, lower, upper, inequalities, equalities, n_ineq, n_eq, ineq_tol, eq_tol,
+                    xtol_rel, ftol_rel, max_evals, initial_step, progress, n)
+    except (nlopt.ForcedStop, KeyboardInterrupt):
+        raise
+    except (nlopt.exception, ValueError, RuntimeError) as exc:  # bad arguments or an nlopt failure
+        raise SolverError(f"COBYLA failed: {exc}") from None
+
+
+def _run(cost, x0, lower, upper, inequalities, equalities, n_ineq, n_eq, ineq_tol, eq_tol,
+         xtol_rel, ftol_rel, max_evals, initial_step, progress, n) -> CobylaResult:
+    if np.any(np.asarray(lower, dtype=float) > np.asarray(upper, dtype=float)):
+        raise ValueError("lower bound above upper bound")
+    if initial_step is not None and np.any(np.asarray(initial_step, dtype=float) <= 0):
+        raise ValueError("initial step must be > 0 in every coordinate")
     opt = nlopt.opt(nlopt.LN_COBYLA, n)
     opt.set_lower_bounds(np.asarray(lower, dtype=float))
     opt.set_upper_bounds(np.asarray(upper, dtype=float))
@@ -71,11 +88,14 @@ def minimize_cobyla(
     best = {"x": np.array(x0, dtype=float), "cost": np.inf, "viol": np.inf}
 
     def violation(x):
+        """Largest violation; a NaN constraint value counts as infinitely violated."""
         v = 0.0
         if inequalities is not None and n_ineq:
-            v = max(v, float(np.max(inequalities(x), initial=0.0)))
+            g = inequalities(x)
+            v = np.inf if np.isnan(g).any() else max(v, float(np.max(g, initial=0.0)))
         if equalities is not None and n_eq:
-            v = max(v, float(np.max(np.abs(equalities(x)) - eq_tol, initial=0.0)))
+            h = np.asarray(equalities(x), dtype=float)
+            v = np.inf if np.isnan(h).any() else max(v, float(np.max(np.abs(h) - eq_tol, initial=0.0)))
         return v
 
     def track(x, c):
@@ -114,10 +134,21 @@ def minimize_cobyla(
         status = STATUS.get(opt.last_optimize_result(), str(opt.last_optimize_result()))
     except nlopt.RoundoffLimited:
         status = "roundoff limited"
-    except (nlopt.ForcedStop, KeyboardInterrupt):
-        raise
-    except (ValueError, RuntimeError) as exc:
-        raise SolverError(f"COBYLA failed: {exc}") from None
     if evals[0] == 0:
         track(x_start, float(cost(x_start)))
     return CobylaResult(best["x"], best["cost"], best["viol"], evals[0], status)
+
+
+def _last_value_cache(fun: Callable[[np.ndarray], np.ndarray]) -> Callable[[np.ndarray], np.ndarray]:
+    """``fun`` remembering its last argument: COBYLA asks for the constraints at the point
+    whose cost it just evaluated, and the best-point tracking needs them too."""
+    last = {"key": None, "value": None}
+
+    def cached(x: np.ndarray) -> np.ndarray:
+        key = np.asarray(x, dtype=float).tobytes()
+        if key != last["key"]:
+            last["value"] = np.asarray(fun(x), dtype=float)
+            last["key"] = key
+        return last["value"]
+
+    return cached

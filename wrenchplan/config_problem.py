@@ -11,11 +11,10 @@ from dataclasses import dataclass
 from typing import Sequence
 
 import numpy as np
-import pinocchio as pin
 
 from .model import RobotModel
 from .response import TorqueBox
-from .surface import closest_point
+from .rotations import rotation_error, rotation_error_jacobian
 from .task_spec import TaskSpec
 
 
@@ -92,7 +91,7 @@ class ConfigProblem:
         oMe = m.placement(q, m.task_frame)
         err = oMe.translation - t.position
         if t.orientation is not None:
-            err = np.concatenate([err, pin.log3(t.orientation.T @ oMe.rotation)])
+            err = np.concatenate([err, rotation_error(t.orientation, oMe.rotation)])
         p_c = m.data.oMf[m.support_frame].translation.copy()
         return Evaluation(q, f_c, tau[m.act_idx], tau[m.flex_idx], err, p_c)
 
@@ -158,7 +157,7 @@ class ConfigProblem:
         pose = Je[:3]
         if t.orientation is not None:
             R = m.placement(q, m.task_frame).rotation
-            pose = np.vstack([pose, pin.Jlog3(t.orientation.T @ R) @ R.T @ Je[3:]])
+            pose = np.vstack([pose, rotation_error_jacobian(t.orientation, R) @ Je[3:]])
         rows.append(np.hstack([1e3 * pose, np.zeros((len(pose), self.n_c))]))
         Jc3 = m.jacobian(q, m.support_frame, 3)
         s = t.surface
@@ -186,7 +185,3 @@ def initial_contact_force(problem: ConfigProblem, q: np.ndarray) -> np.ndarray:
     A = Jc.T[m.flex_idx]
     f_c = -np.linalg.lstsq(A, tau0[m.flex_idx], rcond=None)[0] if len(m.flex_idx) else np.zeros(problem.n_c)
     return t.contact.preload(f_c, t.margins.contact)
-
-
-def nearest_surface_point(problem: ConfigProblem, p: np.ndarray) -> np.ndarray:
-    return closest_point(problem.task.surface, p)

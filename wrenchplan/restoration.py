@@ -1,6 +1,9 @@
 """The optimisation stages with feasibility restoration (not in the thesis).
 
-Round 0 is the thesis's sequence: (3.33) from the IK guess, then (3.34). While no ``K_a``
+Round 0 is the thesis's sequence: (3.33) from the IK guess, then (3.34) — by default with
+the capacity penalty of the restoration already in (3.33), at the default gain (the
+geometric mean of the ``K_a`` bounds; ``solver.capacity_in_round0: false`` gives the
+thesis's plain (3.33)). While no ``K_a``
 fits, a restoration round re-solves (3.33) with a :class:`~wrenchplan.config_terms.CapacityPenalty`
 on the vertices that do not fit at the best ``K_a`` so far, then (3.34): round 1 starts from
 the best configuration, later rounds from the IK solutions of the next seeds. The best
@@ -19,7 +22,7 @@ from .config_terms import CapacityPenalty
 from .ik import IKResult
 from .model import RobotModel
 from .progress import progress
-from .stiffness_opt import StiffnessResult, solve_stiffness
+from .stiffness_opt import StiffnessResult, default_K_a, solve_stiffness
 from .task_spec import TaskSpec
 
 log = logging.getLogger("wrenchplan")
@@ -42,7 +45,7 @@ def _log_evaluations(stage: str):
 
 def _round_key(config: ConfigResult, stiff: StiffnessResult):
     """Order of preference between rounds: valid configuration, fitting K_a, lower cost."""
-    return (not config.success, stiff.max_violation > 0.0, stiff.max_violation, config.cost)
+    return (not config.success, not stiff.success, stiff.max_violation, config.cost)
 
 
 def optimize_with_restoration(model: RobotModel, task: TaskSpec, ik: IKResult, more_seeds: Iterator[IKResult],
@@ -53,7 +56,8 @@ def optimize_with_restoration(model: RobotModel, task: TaskSpec, ik: IKResult, m
     rounds = []
     for rnd in range(1 + task.solver.restoration_rounds):
         if rnd == 0:
-            q_start, f_start, terms = ik.q, None, ()
+            cap0 = (CapacityPenalty(default_K_a(model)),) if task.solver.capacity_in_round0 else ()
+            q_start, f_start, terms = ik.q, None, cap0
         elif rnd == 1:
             q_start, f_start, terms = best[0].q, best[0].f_c, (CapacityPenalty(best[1].K_a),)
         else:

@@ -24,6 +24,8 @@ from .task_spec import TaskSpec
 # required scaled slack inside the optimisers (a fraction of tau_lim or of the force scale),
 # so that COBYLA's constraint tolerance cannot leave a vertex a hair outside W_e
 BUFFER = 1e-3
+# constraint tolerance of minimize_cobyla: a point within it counts as feasible (BUFFER >> it)
+FEASIBLE_TOL = 1e-8
 
 
 @dataclass(frozen=True)
@@ -58,6 +60,7 @@ class StiffnessProblem:
         self.kappa = stability_margin(model, task)
         self.max_deflection = task.solver.max_deflection
         self.ref_cost = 1.0
+        self._scales = None
         x0 = self.default_x()
         self.n_ineq = len(self.inequalities(x0))
         self.ref_cost = max(self._cost_raw(x0), 1e-12)
@@ -125,29 +128,35 @@ class StiffnessProblem:
         return self._cost_raw(x) / self.ref_cost
 
     def check(self, x: np.ndarray):
-        K_a, mp = self.maps(x)
-        t, m = self.task, self.model
+        _, mp = self.maps(x)
+        t = self.task
         return mp, check_response(t.wrench_set.vertices, VertexResponse.from_maps(mp, t.wrench_set.nominal,
                                   self.data.tau_a0, self.data.f_c0), self.box, t.margins, t.contact)
 
     def inequalities(self, x: np.ndarray) -> np.ndarray:
-        """``<= 0``: slacks of every vertex (3.34c/d, scaled); ``Kbar > 0`` (3.34b) with the
-        stability margin ``lambda_min(Kbar) >= kappa``; ``K_e > 0``; and the deflection
-        ``|dq|_inf <= max_deflection`` at every vertex, which keeps the plan where the
-        linearisation holds (the last two margins are wrenchplan's, not the thesis's)."""
+        """``<= 0``, one row per vertex of ``W_e^d`` plus two: at each vertex the largest of
+        its scaled slack violations (3.34c/d) and of its deflection bound
+        ``|dq|_inf <= max_deflection`` (which keeps the plan where the linearisation holds);
+        then ``Kbar > 0`` (3.34b) with the stability margin ``lambda_min(Kbar) >= kappa``,
+        and ``K_e > 0``. The deflection and stability margins are wrenchplan's, not the
+        thesis's; the per-vertex aggregation keeps COBYLA's bookkeeping small (it grows with
+        the number of constraints) while every vertex keeps a row of its own."""
         try:
             mp, chk = self.check(x)
         except NumericalError:
             return np.full(getattr(self, "n_ineq", 1), 1e3)
-        scales = np.array([self.scale[k // 2] for k in range(2 * self.model.n_a)] + [self.force_scale] * (chk.slacks.shape[1] - 2 * self.model.n_a))
-        s = BUFFER - (chk.slacks / scales).ravel()
+        if self._scales is None:
+            n_a = self.model.n_a
+            self._scales = np.concatenate([np.repeat(self.scale, 2), np.full(chk.slacks.shape[1] - 2 * n_a, self.force_scale)])
+        s = BUFFER - chk.slacks / self._scales
+        dq = self.dF @ mp.B_q.T
+        defl = (np.abs(dq) - self.max_deflection) / self.max_deflection
+        per_vertex = np.maximum(s.max(axis=1), defl.max(axis=1))
         Kb = 0.5 * (mp.Kbar + mp.Kbar.T)
         Ke = 0.5 * (mp.K_e + mp.K_e.T)
         eig_b = (self.kappa - np.linalg.eigvalsh(Kb).min()) / self.kappa
         eig_e = 1e-6 - np.linalg.eigvalsh(Ke).min() / max(np.abs(Ke).max(), 1e-9)
-        dq = (self.dF @ mp.B_q.T).ravel()
-        defl = (np.abs(dq) - self.max_deflection) / self.max_deflection
-        return np.concatenate([s, [eig_b, eig_e], defl])
+        return np.concatenate([per_vertex, [eig_b, eig_e]])
 
 
 def stability_margin(model: RobotModel, task: TaskSpec) -> float:
@@ -175,7 +184,8 @@ class StiffnessResult:
 
     @property
     def success(self) -> bool:
-        return self.max_violation <= 0.0
+        """Every constraint within COBYLA's tolerance (``BUFFER`` keeps that a true fit)."""
+        return self.max_violation <= FEASIBLE_TOL
 
 
 def solve_stiffness(
@@ -205,6 +215,6 @@ def solve_stiffness(
         total += res.evaluations
         if best is None or (res.max_violation, res.cost) < (best.max_violation, best.cost):
             best = res
-        if res.max_violation <= 0.0 or res.max_violation > hopeless:
+        if res.max_violation <= FEASIBLE_TOL or res.max_violation > hopeless:
             break
     return StiffnessResult(prob.K_a(best.x), best, best.max_violation, total)

@@ -114,6 +114,7 @@ class SolverOptions:
     ik_seeds: int = 6
     K_a_full: bool = False
     restoration_rounds: int = 4
+    capacity_in_round0: bool = True
     min_stiffness_eig: Optional[float] = None
     max_deflection: float = 0.05
 

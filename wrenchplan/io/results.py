@@ -53,6 +53,7 @@ def polytope_summary(pc: PolytopeCheck) -> dict:
         "clip_box": {"min": p.clip_lower, "max": p.clip_upper},
         "volume_unit": "N^3" if pc.task.task_rows == 3 else "N^3 (N m)^3",
         "friction_cone_in_volumes": pc.task.contact.mesh_note() if p.contact is not None else None,
+        "contact_set_exact_in_meshes": pc.task.contact.polytope_is_exact,
     }
 
 

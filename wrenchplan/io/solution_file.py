@@ -11,7 +11,6 @@ import json
 from pathlib import Path
 from typing import Iterable
 
-import numpy as np
 
 from .. import __version__
 from ..check import PolytopeCheck
@@ -131,7 +130,3 @@ def read_solution(folder_or_file: Path) -> dict:
     if not isinstance(data["verdict"], dict):
         raise InputError("must be a verdict mapping", path, "verdict")
     return data
-
-
-def as_array(data: dict, key: str) -> np.ndarray:
-    return np.array(data[key], dtype=float)

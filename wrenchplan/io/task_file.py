@@ -5,10 +5,10 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-import pinocchio as pin
 
 from .. import wrench_set as ws
 from ..contacts import KINDS, ContactModel
+from ..rotations import quaternion_to_matrix, rpy_to_matrix
 from ..task_spec import Margins, SolverOptions, Surface, TaskSpec
 from .schema import Section, load_mapping
 
@@ -30,10 +30,10 @@ def _orientation(sec: Section):
     if len(o.data) != 1:
         raise sec.error("orientation", "give exactly one of rpy, matrix, quaternion")
     if o.has("rpy"):
-        return pin.rpy.rpyToMatrix(*o.array("rpy", (3,)))
+        return rpy_to_matrix(*o.array("rpy", (3,)))
     if o.has("quaternion"):
         x, y, z, w = o.array("quaternion", (4,), unit=True)
-        return pin.Quaternion(w, x, y, z).toRotationMatrix()
+        return quaternion_to_matrix(x, y, z, w)
     R = o.array("matrix", (3, 3))
     if np.abs(R.T @ R - np.eye(3)).max() > 1e-6 or np.linalg.det(R) < 0:
         raise o.error("matrix", "is not a rotation matrix")
@@ -123,7 +123,7 @@ def _contact(sec: Section, surface: Surface) -> ContactModel:
 
 def _solver(sec: Section) -> SolverOptions:
     sec.allow(("seed", "weights", "max_evals", "xtol_rel", "pose_tol", "ik_max_steps", "ik_seeds", "K_a",
-               "restoration_rounds", "min_stiffness_eig", "max_deflection"))
+               "restoration_rounds", "min_stiffness_eig", "max_deflection", "capacity_in_round0"))
     w = sec.section("weights", {})
     w.allow(("tau", "f_c", "geo"))
     ev = sec.section("max_evals", {})
@@ -142,6 +142,7 @@ def _solver(sec: Section) -> SolverOptions:
         restoration_rounds=sec.number("restoration_rounds", d.restoration_rounds, integer=True, low=0),
         min_stiffness_eig=sec.number("min_stiffness_eig", positive=True) if sec.has("min_stiffness_eig") else None,
         max_deflection=sec.number("max_deflection", d.max_deflection, positive=True),
+        capacity_in_round0=sec.boolean("capacity_in_round0", d.capacity_in_round0),
     )
 
 
