@@ -42,6 +42,11 @@ class Surface:
     def __post_init__(self) -> None:
         for name in ("point", "normal", "end", "u_axis"):
             object.__setattr__(self, name, readonly(getattr(self, name)))
+        if self.normal is not None:  # unit normal; u made orthogonal to it and unit
+            object.__setattr__(self, "normal", readonly(self.normal / np.linalg.norm(self.normal)))
+            if self.u_axis is not None:
+                u = self.u_axis - (self.u_axis @ self.normal) * self.normal
+                object.__setattr__(self, "u_axis", readonly(u / np.linalg.norm(u)))
         if self.normal is not None and self.u_axis is not None:
             object.__setattr__(self, "v_axis", readonly(np.cross(self.normal, self.u_axis)))
 

@@ -11,7 +11,7 @@ from typing import Optional
 import numpy as np
 
 from .contacts.base import tangent_basis
-from .task_spec import WrenchSet
+from .task_spec import WrenchSet, unique_rows
 
 
 def simplex_set(nominal: np.ndarray, deltas: np.ndarray) -> WrenchSet:
@@ -22,7 +22,7 @@ def simplex_set(nominal: np.ndarray, deltas: np.ndarray) -> WrenchSet:
 
 def vertex_set(vertices: np.ndarray, nominal: Optional[np.ndarray] = None) -> WrenchSet:
     """Explicit absolute vertices; ``f_e*`` given, or the vertices' mean."""
-    V = np.atleast_2d(vertices)
+    V = unique_rows(vertices)  # a vertex listed twice must not pull the mean towards it
     return WrenchSet(V, V.mean(axis=0) if nominal is None else nominal, "vertices")
 
 

@@ -18,6 +18,7 @@ COMMANDS = {
     "check-polytope": ("wrenchplan.cli.check_polytope", "check_polytope", "Check that W_e^d fits W_e at a state."),
     "verify": ("wrenchplan.cli.verify", "verify", "Check a solved plan beyond its linearization."),
     "report": ("wrenchplan.cli.report", "report", "HTML/Markdown report of a solution folder."),
+    "robot": ("wrenchplan.cli.robot", "robot", "Load a robot spec: joint table, frames, mass, picture."),
 }
 
 

@@ -98,7 +98,10 @@ def write_inputs(folder: Path, final_folder: Path, task, model, task_mapping: Op
     data["robot"] = "robot.yaml"
     task_text = ("# copy of the task file this plan was solved from (robot: the planned robot spec)\n"
                  + yaml.safe_dump(data, sort_keys=False))
+    locked = dict(getattr(model.spec, "locked_joints", {}) or {})
+    note = "".join(f"#   {k}: {float(v):g}\n" for k, v in locked.items())
     spec_text = ("# the robot spec this plan was solved with (urdf: the planned model)\n"
+                 + ("# joints locked in robot.urdf (fixed joints at these values [rad | m]):\n" + note if locked else "")
                  + yaml.safe_dump(_spec_mapping(model.spec, "robot.urdf"), sort_keys=False))
     urdf_text = planned_urdf_text(model)
     (sub / "task.yaml").write_text(task_text, encoding="utf-8")

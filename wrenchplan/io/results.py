@@ -8,7 +8,6 @@ from typing import Any
 
 import numpy as np
 
-from ..check import PolytopeCheck
 
 
 def jsonable(value: Any) -> Any:
@@ -33,8 +32,8 @@ def dumps(value: Any) -> str:
     return json.dumps(jsonable(value), indent=2, sort_keys=False) + "\n"
 
 
-def polytope_summary(pc: PolytopeCheck) -> dict:
-    """Volumes, extents and boundedness of each set; coverage of ``W_e^d``."""
+def polytope_summary(pc) -> dict:
+    """``pc``: a :class:`~wrenchplan.check.PolytopeCheck`. Volumes, extents and boundedness of each set; coverage of ``W_e^d``."""
     p = pc.polytopes
     out = {}
     for key, poly in (("W_e_d", p.desired), ("W_e_tau", p.torque), ("W_e_c", p.contact), ("W_e", p.feasible)):
@@ -57,8 +56,8 @@ def polytope_summary(pc: PolytopeCheck) -> dict:
     }
 
 
-def check_summary(pc: PolytopeCheck) -> dict:
-    """Everything ``check.json`` holds."""
+def check_summary(pc) -> dict:
+    """``pc``: a :class:`~wrenchplan.check.PolytopeCheck`. Everything ``check.json`` holds."""
     a, c, verdict = pc.analysis, pc.analysis.check, pc.verdict
     table = []
     for i, v in enumerate(c.vertices):

@@ -13,7 +13,7 @@ from typing import Iterable
 
 
 from .. import __version__
-from ..check import PolytopeCheck
+
 from ..errors import InputError
 from .meshes import FORMATS, write_polytope_meshes
 from .plan_inputs import relative_to, write_inputs
@@ -25,8 +25,8 @@ REQUIRED = ("urdf", "joint_names", "flexible_joints", "K_f", "q", "actuated_join
             "wrench_vertices", "margins", "verdict", "inputs")
 
 
-def state_record(pc: PolytopeCheck) -> dict:
-    """The fields of one analysed state (the optimised one or ``unoptimized``)."""
+def state_record(pc) -> dict:
+    """``pc``: a :class:`~wrenchplan.check.PolytopeCheck`. The fields of one analysed state (the optimised one or ``unoptimized``)."""
     m, t, s = pc.model, pc.task, pc.state
     summary = check_summary(pc)
     contact = dict(t.contact.record(), point=pc.analysis.contact_point)
@@ -60,6 +60,7 @@ def plan_record(plan, final_folder: Path) -> dict:
         "robot_file": relative_to(Path(m.spec.source), final_folder),
         "robot": m.spec.name,
         "urdf": "inputs/robot.urdf",
+        "locked_joints": dict(getattr(m.spec, "locked_joints", {}) or {}),
         "joint_names": list(m.joint_names),
         "flexible_joints": list(m.spec.flexible_joints),
         "K_f": m.spec.K_f, "B_f": m.spec.B_f,

@@ -1,0 +1,208 @@
+"""Read the environment of a task file and the collision keys of a robot spec (issue 12).
+
+Task-file keys (all optional; what a missing key means):
+
+* ``support.body``: ``half_space`` or ``panel`` for a plane support, ``cylinder`` or
+  ``capsule`` for a bar. Default for a plane: the whole half-space behind the plane (a wall;
+  the safe choice: on bilateral_III the left wrist passes the edge of the u/v contact region
+  140 mm behind the plane), or a panel when ``support.thickness`` [m] is given (the panel
+  spans the u/v bounds and is that deep behind the plane; ``body: panel`` alone: 0.05 m).
+  Default for a bar: a cylinder of ``support.radius`` [m] (default 0.02) around the segment.
+  ``support.body: none`` removes the support body (not checked).
+* ``task.surface``: the task object, a plane through ``task.position`` with the inward
+  ``normal`` (robot -> object): ``{normal: [1, 0, 0]}`` is a half-space, adding ``u_axis``,
+  ``u_bounds``, ``v_bounds`` (and ``thickness``, default 0.05) makes it a panel; ``point``
+  overrides the plane's point. Missing: no task object is checked.
+* ``environment``: a list of obstacles, each a mapping with ``type`` and an optional ``name``:
+  ``half_space`` (``point``, ``normal`` into the solid), ``panel`` (as ``task.surface`` plus
+  ``point``), ``box`` (``center``, ``half_extents``, optional ``rpy`` [rad]), ``cylinder`` /
+  ``capsule`` (``point``, ``end``, ``radius``). Missing: no obstacles.
+
+Robot-spec key ``collision`` (optional): ``srdf`` (path relative to the spec, or
+``example-robot-data:<path under its robots/ folder>`` as for ``urdf``), ``srdf_prefixes`` (link-name
+prefixes the SRDF's names are mapped to, e.g. ``[left_, right_]`` for two Pandas built from
+one SRDF), ``disabled_pairs`` (a list of ``[link_a, link_b]``), see :func:`parse_collision_keys`.
+"""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Optional, Sequence, Tuple
+
+import numpy as np
+import pinocchio as pin
+
+from ..environment import (DEFAULT_BAR_RADIUS, DEFAULT_PANEL_THICKNESS, Box, Cylinder, Environment,
+                           HalfSpace, Panel)
+from ..errors import InputError
+from .schema import Section
+
+SUPPORT_KEYS = ("body", "thickness", "radius")  # keys this module reads in ``support``
+TASK_KEYS = ("surface",)  # keys this module reads in ``task``
+TOP_KEYS = ("environment",)  # top-level keys this module reads
+COLLISION_KEYS = ("srdf", "srdf_prefixes", "disabled_pairs")
+OBSTACLE_KEYS = {
+    "half_space": ("type", "name", "point", "normal"),
+    "panel": ("type", "name", "point", "normal", "u_axis", "u_bounds", "v_bounds", "thickness"),
+    "box": ("type", "name", "center", "half_extents", "rpy"),
+    "cylinder": ("type", "name", "point", "end", "radius"),
+    "capsule": ("type", "name", "point", "end", "radius"),
+}
+
+
+def parse_environment(sec: Section, support_surface, task_position: np.ndarray) -> Environment:
+    """The :class:`~wrenchplan.environment.Environment` of a task file.
+
+    Args:
+        sec: the task file's top-level mapping.
+        support_surface: the parsed :class:`~wrenchplan.task_spec.Surface` of ``support``.
+        task_position: ``task.position`` [m].
+    """
+    support, depth = _support_body(sec.section("support"), support_surface)
+    task = _task_surface(sec.section("task"), task_position)
+    obstacles = []
+    items = sec.raw("environment", [])
+    if not isinstance(items, list):
+        raise sec.error("environment", "must be a list of obstacles")
+    for i, item in enumerate(items):
+        obstacles.append(_obstacle(Section(item, sec.file, sec.key(f"environment[{i}]")), f"obstacle_{i}"))
+    try:
+        return Environment(support, task, tuple(obstacles), depth)
+    except ValueError as exc:
+        raise sec.error("environment", str(exc)) from None
+
+
+def _support_body(s: Section, surface):
+    if surface.kind == "bar":
+        body = s.string("body", "cylinder", choices=("cylinder", "capsule", "none"))
+        if s.has("thickness"):
+            raise s.error("thickness", "is for a plane support; a bar has 'radius'")
+        radius = s.number("radius", DEFAULT_BAR_RADIUS, positive=True)
+        if body == "none":
+            return None, 0.0
+        return Cylinder(surface.point, surface.end, radius, body == "capsule", "support"), radius
+    bounded = surface.u_bounds is not None and surface.v_bounds is not None
+    body = s.string("body", "panel" if s.has("thickness") else "half_space", choices=("panel", "half_space", "none"))
+    if s.has("radius"):
+        raise s.error("radius", "is for a bar support; a plane has 'thickness'")
+    if body == "panel":
+        if not bounded:
+            raise s.error("body", "a panel support needs u_axis, u_bounds and v_bounds (its extent)")
+        thickness = s.number("thickness", DEFAULT_PANEL_THICKNESS, positive=True)
+        return Panel(surface.point, surface.normal, surface.u_axis, surface.u_bounds, surface.v_bounds, thickness, "support"), 0.0
+    if s.has("thickness"):
+        raise s.error("thickness", f"a {body} support has no thickness (use body: panel)")
+    return (None if body == "none" else HalfSpace(surface.point, surface.normal, "support")), 0.0
+
+
+def _task_surface(t: Section, task_position) -> Optional[object]:
+    if not t.has("surface"):
+        return None
+    s = t.section("surface")
+    s.allow(("point", "normal", "u_axis", "u_bounds", "v_bounds", "thickness"))
+    point = s.array("point", (3,)) if s.has("point") else np.asarray(task_position, dtype=float)
+    if s.has("u_axis") or s.has("u_bounds") or s.has("v_bounds") or s.has("thickness"):
+        return _panel(s, point, "task")
+    return HalfSpace(point, s.array("normal", (3,), unit=True), "task")
+
+
+def _panel(s: Section, point, name: str) -> Panel:
+    n = s.array("normal", (3,), unit=True)
+    u = s.array("u_axis", (3,), unit=True)
+    if np.linalg.norm(u - (u @ n) * n) < 1e-6:
+        raise s.error("u_axis", "must not be parallel to the normal")
+    bounds = []
+    for key in ("u_bounds", "v_bounds"):
+        b = s.array(key, (2,))
+        if b[1] <= b[0]:
+            raise s.error(key, "must be [min, max] with min < max")
+        bounds.append((float(b[0]), float(b[1])))
+    thickness = s.number("thickness", DEFAULT_PANEL_THICKNESS, positive=True)
+    return Panel(point, n, u, bounds[0], bounds[1], thickness, name)
+
+
+def _obstacle(s: Section, default_name: str):
+    kind = s.string("type", choices=tuple(OBSTACLE_KEYS))
+    s.allow(OBSTACLE_KEYS[kind])
+    name = s.string("name", default_name)
+    if name in ("support", "task"):
+        raise s.error("name", f"'{name}' is reserved for the support body / task object")
+    if kind == "half_space":
+        return HalfSpace(s.array("point", (3,)), s.array("normal", (3,), unit=True), name)
+    if kind == "panel":
+        return _panel(s, s.array("point", (3,)), name)
+    if kind == "box":
+        half = s.array("half_extents", (3,))
+        if np.any(half <= 0):
+            raise s.error("half_extents", f"must all be > 0, got {half.tolist()}")
+        R = pin.rpy.rpyToMatrix(*s.array("rpy", (3,))) if s.has("rpy") else np.eye(3)
+        return Box(s.array("center", (3,)), R, half, name)
+    a, b = s.array("point", (3,)), s.array("end", (3,))
+    if np.linalg.norm(b - a) < 1e-6:
+        raise s.error("end", "must differ from 'point' (zero length)")
+    return Cylinder(a, b, s.number("radius", positive=True), kind == "capsule", name)
+
+
+# ------------------------------------------------------------------ robot-spec side
+@dataclass(frozen=True)
+class CollisionKeys:
+    """The robot spec's ``collision`` section: SRDF path and prefixes, explicit disabled pairs."""
+
+    srdf: Optional[Path] = None
+    srdf_prefixes: Tuple[str, ...] = ("",)
+    disabled_pairs: Tuple[Tuple[str, str], ...] = ()
+
+
+def parse_collision_keys(sec: Section, spec_dir: Path, share_dir: Optional[Path] = None) -> CollisionKeys:
+    """Parse ``collision: {srdf, srdf_prefixes, disabled_pairs}`` of a robot spec (``sec`` is that
+    section). ``share_dir`` resolves an ``example-robot-data/...`` SRDF path."""
+    sec.allow(COLLISION_KEYS)
+    srdf = None
+    if sec.has("srdf"):
+        text = sec.string("srdf")
+        if text.startswith("example-robot-data:") and share_dir is not None:  # as robot_file's urdf key
+            srdf = Path(share_dir) / "example-robot-data" / "robots" / text[len("example-robot-data:"):]
+        elif text.startswith("example-robot-data/") and share_dir is not None:
+            srdf = Path(share_dir) / text
+        else:
+            srdf = (Path(spec_dir) / text).resolve()
+        if not srdf.is_file():
+            raise sec.error("srdf", f"SRDF file not found: {srdf}")
+    prefixes = sec.strings("srdf_prefixes", [""])
+    pairs = parse_disabled_pairs(sec.raw("disabled_pairs", []), sec.file, sec.key("disabled_pairs"))
+    return CollisionKeys(srdf, tuple(prefixes), pairs)
+
+
+def parse_disabled_pairs(value, file=None, key: str = "disabled_pairs") -> Tuple[Tuple[str, str], ...]:
+    """A list of ``[link_a, link_b]`` name pairs (the links whose collision is not checked)."""
+    if not isinstance(value, list):
+        raise InputError("must be a list of [link_a, link_b] pairs", file, key)
+    out = []
+    for i, pair in enumerate(value):
+        if not (isinstance(pair, (list, tuple)) and len(pair) == 2 and all(isinstance(p, str) for p in pair)):
+            raise InputError(f"must be a pair of link names, got {pair!r}", file, f"{key}[{i}]")
+        out.append((pair[0], pair[1]))
+    return tuple(out)
+
+
+def read_srdf_disabled_pairs(path: Path, prefixes: Sequence[str] = ("",)) -> Tuple[Tuple[str, str], ...]:
+    """The ``<disable_collisions link1 link2>`` pairs of an SRDF, each mapped to every prefix
+    (``panda_link3`` -> ``left_panda_link3``, ``right_panda_link3`` for ``[left_, right_]``)."""
+    try:
+        root = ET.parse(str(path)).getroot()
+    except (ET.ParseError, OSError) as exc:
+        raise InputError(f"cannot read the SRDF: {exc}", path) from None
+    out = []
+    for el in root.iter("disable_collisions"):
+        a, b = el.get("link1"), el.get("link2")
+        if a and b:
+            out.extend((p + a, p + b) for p in prefixes)
+    return tuple(out)
+
+
+def collision_disabled_pairs(keys: CollisionKeys) -> Tuple[Tuple[str, str], ...]:
+    """All link pairs not checked: the SRDF's (mapped to the prefixes) and the listed ones."""
+    srdf = read_srdf_disabled_pairs(keys.srdf, keys.srdf_prefixes) if keys.srdf is not None else ()
+    return srdf + tuple(keys.disabled_pairs)
