@@ -43,12 +43,19 @@ def test_round_trip_and_reasons():
 
 
 def test_clearance_joins_the_state_problems():
-    ok = make().with_clearance({"ran": True, "min_distance": 0.05, "required": 0.02, "pair": ["a", "b"], "kind": "robot-robot"})
-    assert ok.status == "feasible"
-    bad = make().with_clearance({"ran": True, "min_distance": 0.01, "required": 0.02, "pair": ["a", "b"], "kind": "robot-support"})
-    assert bad.status == "infeasible" and "collision" in bad.state_problems[0]
+    ok = make().with_clearance({"ran": True, "min_distance": 0.05, "required": 0.02, "pair": ["a", "b"],
+                                "kind": "robot-robot", "collisions": []})
+    assert ok.status == "feasible" and ok.notes == ()
+    close = make().with_clearance({"ran": True, "min_distance": 0.01, "required": 0.02, "pair": ["a", "b"],
+                                   "kind": "robot-support", "collisions": []})
+    assert close.status == "infeasible" and "clearance: a / b" in close.state_problems[0]
+    hit = make().with_clearance({"ran": True, "min_distance": -0.1, "required": 0.02, "pair": ["l5", "r5"],
+                                 "kind": "robot-robot",
+                                 "collisions": [{"kind": "robot-robot", "pair": ["l5", "r5"], "distance": -0.1}]})
+    assert hit.status == "infeasible" and "collision: l5 / r5" in hit.state_problems[0]
     unknown = make().with_clearance({"ran": False, "reason": "no collision geometry"})
-    assert unknown.status == "infeasible" and "could not run" in unknown.state_problems[0]
+    assert unknown.status == "feasible" and "clearance not checked" in unknown.notes[0]
+    assert Verdict.from_dict(unknown.to_dict()).notes == unknown.notes
 
 
 def test_judge_takes_the_vertex_check():

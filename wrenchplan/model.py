@@ -10,6 +10,7 @@ Jacobians are ``pin.LOCAL_WORLD_ALIGNED`` frame Jacobians.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Sequence, Tuple
 
 import numpy as np
@@ -47,7 +48,11 @@ class RobotModel:
     def __init__(self, spec: RobotSpec) -> None:
         self.spec = spec
         try:
-            self.model = pin.buildModelFromUrdf(str(spec.urdf))
+            if spec.urdf_text is not None:
+                self.urdf_text: str = spec.urdf_text
+            else:
+                self.urdf_text = Path(spec.urdf).read_text(encoding="utf-8")
+            self.model = pin.buildModelFromXML(self.urdf_text)
         except Exception as exc:  # pinocchio raises ValueError/RuntimeError on bad XML
             raise InputError(f"pinocchio cannot load the URDF: {exc}", spec.source, "urdf")
         self.data = self.model.createData()
@@ -66,10 +71,15 @@ class RobotModel:
         overlap = set(spec.flexible_joints) & set(spec.actuated_joints)
         if overlap:
             raise InputError(f"joints both flexible and actuated: {sorted(overlap)}", spec.source, "actuated_joints")
+        for name in spec.locked_joints:
+            if name in joint_names:  # a locked joint is fixed in the URDF text; still movable = a bug
+                raise InputError(f"locked joint '{name}' is still movable in the URDF", spec.source, "locked_joints")
         missing = [n for n in joint_names if n not in spec.flexible_joints and n not in spec.actuated_joints]
         if missing:
             raise InputError(
-                f"joints neither flexible nor actuated: {missing}", spec.source, "actuated_joints"
+                f"joints named in none of flexible_joints, actuated_joints, locked_joints: {missing} "
+                "(list each under one of these keys; locked_joints takes {joint or glob pattern: value})",
+                spec.source, "actuated_joints",
             )
         self.joint_names: Tuple[str, ...] = tuple(joint_names)
         self.flex_idx = np.array([m.joints[m.getJointId(n)].idx_v for n in spec.flexible_joints], dtype=int)

@@ -10,6 +10,7 @@ import numpy as np
 
 from .arrays import readonly
 from .contacts.base import ContactModel
+from .environment import Environment
 
 
 #: the contact model of a task (one class per kind, :mod:`wrenchplan.contacts`)
@@ -59,11 +60,13 @@ class Margins:
         torque: subtracted from every torque limit [N m].
         contact: required slack of the contact constraints [N].
         wrench_ball: radius ``eps`` of the ball added to ``W_e^d`` [N] (and [N m] for moments).
+        clearance: minimum distance between bodies that may not touch [m] (issue 12).
     """
 
     torque: float = 0.0
     contact: float = 0.0
     wrench_ball: float = 0.0
+    clearance: float = 0.02
 
 
 def unique_rows(V, rel_tol: float = 1e-12) -> np.ndarray:
@@ -140,6 +143,8 @@ class TaskSpec:
         margins: inclusion margins.
         solver: solve options.
         contact_point: preferred contact point for the IK, or ``None``.
+        environment: the bodies the robot must keep clear of (support body, task object,
+            obstacles; :mod:`wrenchplan.environment`), or ``None`` (nothing checked).
         source: the task file.
     """
 
@@ -155,6 +160,7 @@ class TaskSpec:
     solver: SolverOptions = field(default_factory=SolverOptions)
     contact_point: Optional[np.ndarray] = None
     source: str = "<task>"
+    environment: Optional[Environment] = None
 
     def __post_init__(self) -> None:
         for name in ("position", "orientation", "contact_point"):

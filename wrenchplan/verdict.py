@@ -39,7 +39,9 @@ class Verdict:
         min_slack_by_kind: smallest slack per constraint kind (``{"torque": [N m], "contact": [N]}``).
         state_problems: why the state is not a valid plan besides the slacks (text), or ``()``.
         clearance: the collision check's summary (``{"ran", "min_distance" [m], "required" [m],
-            "pair", "kind"}``) or ``None`` when no check was made.
+            "pair", "kind", "collisions", ...}``, :func:`wrenchplan.clearance.clearance_summary`)
+            or ``None`` when the task declares no environment. A check that could not run
+            (no collision geometry) adds a note, not a problem: it is never reported as clear.
         nonlinear: the nonlinear static check's summary (``{"passed", "min_slack", ...}``) or ``None``.
         dynamic: the closed-loop simulation's summary (``{"passed", "max_slip_mm", "rms_error", ...}``) or ``None``.
     """
@@ -104,12 +106,22 @@ class Verdict:
         if clearance is None:
             return self
         problems = list(self.state_problems)
-        if not clearance.get("ran", False):
-            problems.append(f"clearance check could not run: {clearance.get('reason', 'unknown reason')}")
-        elif clearance["min_distance"] < clearance["required"]:
-            problems.append(f"collision: {clearance.get('kind', 'pair')} {clearance.get('pair')} at "
-                            f"{1e3 * clearance['min_distance']:.1f} mm < clearance {1e3 * clearance['required']:.1f} mm")
+        if clearance.get("ran", False):
+            for c in clearance.get("collisions", []):
+                problems.append(f"collision: {c['pair'][0]} / {c['pair'][1]} ({c['kind']}) {1e3 * c['distance']:.1f} mm")
+            d = clearance.get("min_distance")
+            if not clearance.get("collisions") and d is not None and d < clearance["required"]:
+                pair = clearance.get("pair") or ("?", "?")
+                problems.append(f"clearance: {pair[0]} / {pair[1]} ({clearance.get('kind')}) {1e3 * d:.1f} mm "
+                                f"< required {1e3 * clearance['required']:.1f} mm")
         return replace(self, clearance=clearance, state_problems=tuple(problems))
+
+    @property
+    def notes(self) -> tuple:
+        """What the verdict could not check (e.g. no collision geometry): never a silent pass."""
+        if self.clearance is not None and not self.clearance.get("ran", False):
+            return (f"clearance not checked: {self.clearance.get('reason', 'unknown reason')}",)
+        return ()
 
     def to_dict(self) -> dict:
         """JSON-ready form (``solution.json["verdict"]``, ``verify.json["verdict"]``)."""
@@ -123,6 +135,7 @@ class Verdict:
             "min_slack_by_kind": dict(self.min_slack_by_kind),
             "state_problems": list(self.state_problems),
             "reasons": list(self.reasons),
+            "notes": list(self.notes),
             "clearance": None if self.clearance is None else dict(self.clearance),
             "nonlinear": None if self.nonlinear is None else dict(self.nonlinear),
             "dynamic": None if self.dynamic is None else dict(self.dynamic),

@@ -77,6 +77,7 @@ def _spec_mapping(spec, urdf_name: str) -> dict:
         "position_limits": {k: [float(v[0]), float(v[1])] for k, v in dict(spec.position_limits).items()},
         "K_a_bounds": {"min_per_tau_lim": float(spec.K_a_min_per_tau_lim),
                        "max_per_tau_lim": float(spec.K_a_max_per_tau_lim)},
+        "collision": {"disabled_pairs": [list(p) for p in getattr(spec, "disabled_pairs", ())]},
     }
 
 

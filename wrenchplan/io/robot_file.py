@@ -27,11 +27,12 @@ from ..robot_build.urdf_compose import ComposeError, compose_urdf
 from ..robot_spec import RobotSpec
 from .atomic import write_text_atomic
 from .base_file import read_base, read_frames
+from .environment_file import collision_disabled_pairs, parse_collision_keys
 from .schema import Section, load_mapping
 
 KEYS = ("name", "urdf", "package_dirs", "flexible_joints", "K_f", "B_f", "actuated_joints",
         "support_frame", "task_frame", "torque_limits", "position_limits", "K_a_bounds",
-        "base", "frames", "locked_joints")
+        "base", "frames", "locked_joints", "collision")
 ERD = "example-robot-data:"
 
 
@@ -226,4 +227,6 @@ def read_robot_spec(path: Path) -> RobotSpec:
         torque_limits=_limits(sec, "torque_limits"), position_limits=_limits(sec, "position_limits"),
         K_a_min_per_tau_lim=kmin, K_a_max_per_tau_lim=kmax, source=str(path),
         urdf_text=text, locked_joints=locked, base_joints=base_joints,
+        disabled_pairs=collision_disabled_pairs(parse_collision_keys(sec.section("collision", {}), path.parent,
+                                                                     example_robot_data_share())),
     )

@@ -10,9 +10,10 @@ from .. import wrench_set as ws
 from ..contacts import KINDS, ContactModel
 from ..rotations import quaternion_to_matrix, rpy_to_matrix
 from ..task_spec import Margins, SolverOptions, Surface, TaskSpec
+from .environment_file import SUPPORT_KEYS, TASK_KEYS, TOP_KEYS, parse_environment
 from .schema import Section, load_mapping
 
-KEYS = ("name", "robot", "description", "task", "wrench_set", "support", "contact", "margins", "solver")
+KEYS = ("name", "robot", "description", "task", "wrench_set", "support", "contact", "margins", "solver") + TOP_KEYS
 SET_KEYS = {
     "simplex": ("type", "nominal", "deltas"),
     "vertices": ("type", "nominal", "vertices"),
@@ -79,7 +80,7 @@ def _wrench_set(sec: Section, rows: int):
 def _surface(sec: Section) -> Surface:
     kind = sec.string("surface", choices=("plane", "bar"))
     if kind == "plane":
-        sec.allow(("surface", "point", "normal", "u_axis", "u_bounds", "v_bounds", "contact_point"))
+        sec.allow(("surface", "point", "normal", "u_axis", "u_bounds", "v_bounds", "contact_point") + SUPPORT_KEYS)
         n = sec.array("normal", (3,), unit=True)
         u = sec.array("u_axis", (3,), unit=True) if sec.has("u_axis") else None
         if u is None and (sec.has("u_bounds") or sec.has("v_bounds")):
@@ -96,7 +97,7 @@ def _surface(sec: Section) -> Surface:
                 raise sec.error(key, "must be [min, max] with min < max")
             bounds.append(None if b is None else (float(b[0]), float(b[1])))
         return Surface("plane", sec.array("point", (3,)), n, None, u, bounds[0], bounds[1])
-    sec.allow(("surface", "point", "end", "contact_point"))
+    sec.allow(("surface", "point", "end", "contact_point") + SUPPORT_KEYS)
     a, b = sec.array("point", (3,)), sec.array("end", (3,))
     if np.linalg.norm(b - a) < 1e-6:
         raise sec.error("end", "the bar must have a non-zero length")
@@ -162,18 +163,21 @@ def task_from_mapping(data: dict, path: Path) -> TaskSpec:
     if not robot.is_file():
         raise sec.error("robot", f"robot spec not found: {robot}")
     t = sec.section("task")
-    t.allow(("position", "orientation", "space"))
+    t.allow(("position", "orientation", "space") + TASK_KEYS)
     rows = 3 if t.string("space", "force", choices=("force", "wrench")) == "force" else 6
     wset = _wrench_set(sec.section("wrench_set"), rows)
     s = sec.section("support")
     surface = _surface(s)
     cp = s.array("contact_point", (3,)) if s.has("contact_point") else None
     m = sec.section("margins", {})
-    m.allow(("torque", "contact", "wrench_ball"))
-    margins = Margins(m.number("torque", 0.0, low=0), m.number("contact", 0.0, low=0), m.number("wrench_ball", 0.0, low=0))
+    m.allow(("torque", "contact", "wrench_ball", "clearance"))
+    margins = Margins(m.number("torque", 0.0, low=0), m.number("contact", 0.0, low=0), m.number("wrench_ball", 0.0, low=0),
+                      m.number("clearance", Margins.clearance, low=0))
+    position = t.array("position", (3,))
     return TaskSpec(
-        name=sec.string("name", path.stem), robot_file=robot, position=t.array("position", (3,)),
+        name=sec.string("name", path.stem), robot_file=robot, position=position,
         orientation=_orientation(t), task_rows=rows, wrench_set=wset, surface=surface,
         contact=_contact(sec.section("contact"), surface), margins=margins,
         solver=_solver(sec.section("solver", {})), contact_point=cp, source=str(path),
+        environment=parse_environment(sec, surface, position),
     )

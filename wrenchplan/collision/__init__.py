@@ -1,0 +1,10 @@
+"""Collision checking of plans (issue 12): the robot's collision model against itself, the
+support body, the task object and obstacles (:mod:`wrenchplan.environment`)."""
+
+from .capsule_fit import CapsuleFit, fit_capsule
+from .model import DEFAULT_CONTACT_DEPTH, CollisionModel
+from .pairs import CONTACT_KINDS, KINDS, Pair
+from .report import ClearanceReport
+
+__all__ = ["CapsuleFit", "ClearanceReport", "CollisionModel", "CONTACT_KINDS", "DEFAULT_CONTACT_DEPTH", "KINDS", "Pair",
+           "fit_capsule"]
