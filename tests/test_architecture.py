@@ -26,7 +26,7 @@ ALLOWED = {
         "collision",        # GeometryModel / coal distances
         "verify",           # forward dynamics (ABA), Newton on the full equilibrium
         "mast",             # the Chapter 2 dynamics: CRBA, Coriolis, ABA of the 28-DoF model
-        "report.robot_geometry",  # visual meshes through the GeometryModel
+        "io.robot_geometry",  # visual meshes through the GeometryModel (for the report)
         "io.environment_file",    # SRDF disabled pairs through pinocchio's parser
         "ik",               # PMI: crba and integrate on the configuration manifold
         "seeding",

@@ -22,7 +22,7 @@ import urllib.request
 import numpy as np
 import pytest
 
-from wrenchplan.io.meshes import COLOURS
+from wrenchplan.palette import COLOURS
 
 from test_report import tiny_report_dir
 
@@ -154,6 +154,9 @@ def test_report_renders_in_chromium(browser, tmp_path_factory):
     state = browser.call("Runtime.evaluate", returnByValue=True, expression=(
         "JSON.stringify({images: Array.from(document.images).map(i => [i.id, i.complete, i.naturalWidth, i.naturalHeight]),"
         " tables: document.querySelectorAll('table').length, title: document.title,"
+        " verdict: (() => { const v = document.getElementById('verdict'); const h = document.querySelector('h2');"
+        "   return v ? [v.innerText, v.getBoundingClientRect().bottom, h.getBoundingClientRect().top,"
+        "               getComputedStyle(v).borderTopColor] : null; })(),"
         " height: document.documentElement.scrollHeight})"))
     info = json.loads(state["result"]["value"])
     assert info["title"].startswith("wrenchplan report")
@@ -161,6 +164,8 @@ def test_report_renders_in_chromium(browser, tmp_path_factory):
     broken = [i for i in info["images"] if not i[1] or i[2] == 0 or i[3] == 0]
     assert not broken, f"images not decoded: {broken}"
     assert info["tables"] >= 8
+    text, bottom, first_h2, border = info["verdict"]  # the banner is rendered above the first section
+    assert text.startswith("VERDICT: FAILS-SIMULATION") and bottom <= first_h2 and border == "rgb(198, 40, 40)"
     urls = [e["params"]["request"]["url"] for e in browser.events if e.get("method") == "Network.requestWillBeSent"]
     outside = [u for u in urls if not u.startswith(("file:", "data:"))]
     assert not outside, f"the page fetched {outside}"

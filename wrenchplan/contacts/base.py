@@ -109,6 +109,16 @@ class ContactModel:
         """Half-widths ``(rows,)`` when ``W_c`` is a box, else ``None``."""
         return None
 
+    def tangential_bound(self, fn: np.ndarray) -> Optional[np.ndarray]:
+        """Largest admissible tangential force at normal forces ``fn`` [N] for a set described by
+        a normal/tangential split (cone, push-only contact), else ``None`` (for figures)."""
+        return None
+
+    def slack_scales(self, f_c0: np.ndarray) -> np.ndarray:
+        """A typical range [N] ([N m]) of each constraint's slack at the nominal force ``f_c0``,
+        to colour slacks relative to it (default: the force scale)."""
+        return np.full(len(self.names()), max(self.force_scale, 1.0))
+
     def describe(self) -> str:
         """One line for reports and tables."""
         raise NotImplementedError

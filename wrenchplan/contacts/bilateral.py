@@ -35,6 +35,9 @@ class BilateralContact(ContactModel):
     def box_bounds(self) -> np.ndarray:
         return np.array([self.alpha] * 3 + [self.alpha_moment] * (self.rows - 3))
 
+    def slack_scales(self, f_c0: np.ndarray) -> np.ndarray:
+        return np.repeat(self.box_bounds(), 2)
+
     def names(self) -> Tuple[str, ...]:
         out = []
         for axis in AXES6[: self.rows]:

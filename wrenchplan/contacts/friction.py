@@ -39,6 +39,12 @@ class FrictionContact(ContactModel):
         facets = sec.number("pyramid_facets", 8, integer=True, low=3)
         return cls(3, normal, mu=mu, pyramid_facets=facets)
 
+    def tangential_bound(self, fn: np.ndarray) -> np.ndarray:
+        return self.mu * np.asarray(fn, dtype=float)
+
+    def slack_scales(self, f_c0: np.ndarray) -> np.ndarray:
+        return np.array([max(self.mu * float(np.linalg.norm(f_c0)), 1.0)])
+
     def names(self) -> Tuple[str, ...]:
         return ("friction cone",)
 

@@ -36,6 +36,9 @@ class UnilateralContact(ContactModel):
         T = tangent_basis(self.normal)
         return np.vstack([-self.normal, T[0], -T[0], T[1], -T[1]])
 
+    def tangential_bound(self, fn: np.ndarray) -> np.ndarray:
+        return np.where(np.asarray(fn, dtype=float) >= 0, self.tangential_tol, 0.0)
+
     def names(self) -> Tuple[str, ...]:
         return ("f_c normal >= 0", "f_c[t1] upper", "f_c[t1] lower", "f_c[t2] upper", "f_c[t2] lower")
 

@@ -8,18 +8,10 @@ from typing import Iterable, List
 import numpy as np
 import trimesh
 
+from ..palette import COLOURS
 from ..polytope import Polytope
 
 FORMATS = ("ply", "stl", "glb")
-
-# one colour per set, used in every mesh and figure (RGBA 0-255)
-COLOURS = {
-    "W_e_d": (31, 119, 180, 200),
-    "W_e_tau": (255, 127, 14, 110),
-    "W_e_c": (44, 160, 44, 110),
-    "W_e": (214, 39, 40, 140),
-}
-
 
 def polytope_mesh(poly: Polytope) -> trimesh.Trimesh:
     """A watertight triangle mesh of a 3D polytope, faces outward, coloured by set name."""

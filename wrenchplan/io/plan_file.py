@@ -123,3 +123,14 @@ def load_plan(folder: Path) -> StoredPlan:
                 raise InputError("malformed verdict", folder / VERIFY_FOLDERS[name] / "verify.json", "verdict") from None
         verdicts[name] = verdict
     return StoredPlan(folder, record, task, model, states, verdicts, verification, changes)
+
+
+def verify_figures(folder: Path) -> dict:
+    """``{verify folder: [(relative path, PNG bytes)]}``: the figures ``wrenchplan verify``
+    wrote under ``verify/`` and ``verify_unoptimized/`` (the report embeds them as they are)."""
+    out = {}
+    for sub in VERIFY_FOLDERS.values():
+        vdir = Path(folder) / sub
+        if vdir.is_dir():
+            out[sub] = [(p.relative_to(vdir).as_posix(), p.read_bytes()) for p in sorted(vdir.rglob("*.png"))]
+    return out

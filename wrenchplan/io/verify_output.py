@@ -5,7 +5,8 @@ Files written into the (temporary, atomically moved) output folder:
 * ``verify.json`` — :func:`verify_summary`; ``"verdict"`` is the joined
   :class:`~wrenchplan.verdict.Verdict` (``to_dict``), the one decision;
 * ``timeseries.npz`` and ``timeseries.csv`` (with ``--simulate``) — sampled every
-  ``record_every`` steps: tool wrench and desired [N] ([N m] for moment rows), support
+  ``record_every`` steps: tool wrench, desired and the controller's prefiltered reference
+  ``f_r`` [N] ([N m] for moment rows), support
   wrench [N] ([N m]), ``|f_t|/(mu f_n)`` [-], slip [mm], normalized torques
   ``(tau - mid)/tau_lim`` [-], base deflection ``q_f`` [rad];
 * the figures the caller passes (drawn by :mod:`wrenchplan.report.figures_verify`).
@@ -114,18 +115,23 @@ def simulation_summary(result) -> dict:
             "wall": {"model": f"bilateral {'6-D pose' if rows_e == 6 else '3D'} spring-damper at the tool",
                      **spring(opts.wall, rows_e)},
             "controller": {"K_I_per_s": opts.gains.K_I, "damping_ratio": opts.gains.damping_ratio,
+                           "reference_bandwidth_rad_per_s": opts.gains.reference_bandwidth,
                            "wrench_feedback": opts.gains.wrench_feedback, "saturate": opts.gains.saturate},
             "trajectory": {"ramp_s": opts.ramp, "hold_s": opts.hold, "drilling": opts.drilling,
                            "knots": {"t": sim.trajectory.times, "f_e": sim.trajectory.wrenches,
                                      "labels": sim.trajectory.labels}},
             "slip_tol_mm": opts.slip_tol * 1e3,
         },
-        "rms_error": s.rms_error, "max_error": s.max_error, "error_units": list(s.error_units),
+        "rms_error": s.rms_error, "max_error": s.max_error, "rms_reference_error": s.rms_reference_error,
+        "error_units": list(s.error_units),
         "peak_torque_utilization": s.peak_torque_utilization,
         "peak_utilization_per_joint": dict(zip(plan.model.spec.actuated_joints, s.per_joint)),
         "max_slip_mm": s.max_slip_mm, "time_in_slip_s": s.time_in_slip, "time_separated_s": s.time_separated,
         "max_contact_force_N": s.max_contact_force, "max_contact_moment_N_m": s.max_contact_moment,
         "max_base_deflection_rad": s.max_base_deflection,
+        "contact_slack_loss": s.contact_slack_loss, "contact_slack_loss_unit": s.contact_slack_loss_unit,
+        "contact_slack_loss_meaning": "max over time of the quasi-static support slack at the controller's "
+                                      "reference minus the simulated one (what the dynamics use of the margin)",
         "diverged": s.diverged, "simulated_time_s": s.simulated_time, "wall_time_s": s.wall_time,
         "real_time_factor": s.real_time_factor, "legs": list(s.legs),
     }
@@ -143,7 +149,7 @@ def support_model(contact) -> str:
 def _series(sim, model) -> dict:
     r = sim.run
     mid = 0.5 * (model.tau_max + model.tau_min)
-    return {"t": r.t, "f_e": r.f_e, "f_d": r.f_d, "f_c": r.f_c, "friction_ratio": r.friction_ratio,
+    return {"t": r.t, "f_e": r.f_e, "f_d": r.f_d, "f_r": r.f_r, "f_c": r.f_c, "friction_ratio": r.friction_ratio,
             "slip_mm": r.slip * 1e3, "slipping": r.slipping, "in_contact": r.in_contact,
             "tau_normalized": (r.tau_cmd - mid) / model.tau_lim, "q_f": r.q_f}
 

@@ -1,10 +1,13 @@
 """``wrenchplan report``: a solution directory turned into ``report.html`` and ``report.md``.
 
-Layout: :mod:`.build` re-analyses the plan, writes the summary tables and assembles a
-document of the blocks below; ``figures_*`` and :mod:`.robot_render` draw the figures (pure
-functions, matplotlib Agg) and each turns them into the blocks of its section;
-:mod:`.glb_scene` builds the glTF scene; :mod:`.markdown` and :mod:`.html` render the same
-document, so the two files hold the same content.
+Layout: :mod:`.build` loads the stored plan (:func:`wrenchplan.io.plan_file.load_plan`),
+re-analyses its states and assembles a document of the blocks below, starting with the
+verdict :class:`Banner` (:mod:`.banner`); ``*_section`` modules turn the analyses into the
+blocks of one section each, ``figures_*``, :mod:`.polytope_draw` and :mod:`.robot_render`
+draw the figures (pure functions, matplotlib Agg); :mod:`wrenchplan.io.robot_geometry` holds the robot's
+visual meshes, :mod:`.glb_scene` builds the glTF scene; :mod:`.markdown` and :mod:`.html`
+render the same document, so the two files hold the same content. Files are written only
+through :mod:`wrenchplan.io.atomic`.
 """
 
 from __future__ import annotations
@@ -54,7 +57,19 @@ class Figure:
     svg: Optional[bytes] = None
 
 
-Block = Union[Heading, Paragraph, Bullets, Table, Figure]
+@dataclass(frozen=True)
+class Banner:
+    """The verdict at the top of the report: ``status`` (a
+    :data:`wrenchplan.verdict.STATUSES` value), whether the plan is ``accepted``, one
+    ``headline`` sentence and the lines that back it (numbers with units)."""
+
+    status: str
+    accepted: bool
+    headline: str
+    lines: Sequence[str] = ()
+
+
+Block = Union[Banner, Heading, Paragraph, Bullets, Table, Figure]
 
 
 @dataclass
@@ -71,14 +86,18 @@ class Document:
 
 
 def to_figure(name: str, fig, caption: str, svg: bool = False, dpi: int = 100) -> Figure:
-    """A :class:`Figure` block from a matplotlib figure (PNG, optionally SVG); closes it."""
+    """A :class:`Figure` block from a matplotlib figure (PNG, optionally SVG); closes it.
+    With ``-v`` the time each figure took to render is logged."""
     import io
+    import logging
+    import time
 
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    t0 = time.perf_counter()
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=dpi)
     svg_bytes = None
@@ -87,6 +106,8 @@ def to_figure(name: str, fig, caption: str, svg: bool = False, dpi: int = 100) -
         fig.savefig(sbuf, format="svg")
         svg_bytes = sbuf.getvalue()
     plt.close(fig)
+    logging.getLogger("wrenchplan").info("report: figure %s rendered in %.2f s (%d kB PNG%s)", name,
+                                         time.perf_counter() - t0, len(buf.getvalue()) // 1024, " + SVG" if svg else "")
     return Figure(name, caption, buf.getvalue(), svg_bytes)
 
 

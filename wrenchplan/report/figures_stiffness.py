@@ -117,7 +117,7 @@ def stiffness_blocks(a, to_figure) -> list:
     an = opt.analysis
     revolute = [u == "N m" for u in model.torque_units]
     q_unit = "N m/rad" if all(revolute) else ("N/m" if not any(revolute) else "N m/rad or N/m")
-    e_unit = "N/m" if opt.task.task_rows == 3 else "N/m, N m/rad"
+    e_unit = "N/m" if opt.task.task_rows == 3 else "N/m (force rows), N m/rad (moment rows)"
     parts = {"Kbar": an.maps.Kbar, "K_f": model.K_f_full(), "K_a": model.embed_actuated(opt.state.K_a),
              "K_geo": an.K_geo.total, "gravity": an.K_geo.gravity, "contact": an.K_geo.contact, "task": an.K_geo.task}
     if not an.with_contact or not np.any(an.K_geo.contact):
@@ -130,7 +130,8 @@ def stiffness_blocks(a, to_figure) -> list:
     at_min, at_max = int(np.sum(np.isclose(d, K_min, rtol=1e-3))), int(np.sum(np.isclose(d, K_max, rtol=1e-3)))
     rows = [["min eigenvalue of Kbar (symmetric part)", f"{sc['Kbar_min_eig']:.3f} {q_unit}"],
             ["min eigenvalue of K_e (symmetric part)", f"{sc['K_e_min_eig']:.3f} {e_unit}"],
-            ["eigenvalues of K_e (re-analysis)", fmt_vec(sym_eigenvalues(an.maps.K_e), 2)],
+            ["eigenvalues of K_e (re-analysis)", fmt_vec(sym_eigenvalues(an.maps.K_e), 2) + f" {e_unit}"],
+            ["eigenvalues of Kbar (re-analysis)", fmt_vec(sym_eigenvalues(an.maps.Kbar), 1) + f" {q_unit}"],
             ["K_a* diagonal at its lower / upper bound", f"{at_min} / {at_max} of {len(d)} joints"]]
     return [Heading("Stiffness"), Paragraph(
         "Kbar = S_f K_f S_f^T + S_a K_a S_a^T + K_geo (3.15) must be positive definite, and so must the task-space stiffness "

@@ -45,11 +45,11 @@ def _vertex_colours(n: int) -> np.ndarray:
     return plt.get_cmap(VERTEX_CMAP)(np.linspace(0.0, 0.92, max(n, 1)))
 
 
-def _vertex_key(fig, n: int) -> None:
-    """A colour bar of the vertex index at the right edge (for many vertices; call after
-    the layout, leaving ``right <= 0.93``)."""
+def _vertex_key(fig, n: int, x: float = 0.95) -> None:
+    """A colour bar of the vertex index at ``x`` (figure fraction; for many vertices; call
+    after the layout, leaving the axes' ``right`` below ``x``)."""
     sm = plt.cm.ScalarMappable(cmap=VERTEX_CMAP, norm=plt.Normalize(0, (n - 1) / 0.92))
-    fig.colorbar(sm, cax=fig.add_axes((0.95, 0.25, 0.012, 0.55)), label="vertex index")
+    fig.colorbar(sm, cax=fig.add_axes((x, 0.15, 0.012, 0.5)), label="vertex index")
 
 
 def figure_vertex_torques(tau: np.ndarray, tau0: np.ndarray, tau_min: np.ndarray, tau_max: np.ndarray,
@@ -88,45 +88,46 @@ def figure_vertex_torques(tau: np.ndarray, tau0: np.ndarray, tau_min: np.ndarray
                      + f" (limits ±1, dotted: torque margin {margin:g} {unit})", fontsize=10)
         ax.grid(True, axis="y", lw=0.4, alpha=0.5)
     handles, labels = axs[0, 0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="lower center", ncol=min(n_v + 1, 10), fontsize=8, frameon=False)
     fig.suptitle(r"Joint torques predicted at the vertices of $W_e^d$ (thesis Figs. 3.21c/d)", fontsize=12)
     h = fig.get_figheight()
-    fig.subplots_adjust(left=0.07, right=0.99 if n_v <= MANY else 0.93, bottom=(0.5 + 0.85) / h, top=1 - 0.8 / h,
-                        hspace=1.1 / 3.4 * 2)
+    # the legend sits right of the axes, never over the +/-1 limit lines
+    fig.subplots_adjust(left=0.07, right=0.86, bottom=1.0 / h, top=1 - 0.8 / h, hspace=1.1 / 3.4 * 2)
+    fig.legend(handles, labels, loc="upper left", bbox_to_anchor=(0.87, 1 - 0.8 / h), ncol=1, fontsize=8, frameon=False)
     if n_v > MANY:
-        _vertex_key(fig, n_v)
+        _vertex_key(fig, n_v, x=0.9)
     return fig
 
 
-def figure_vertex_contact(f_c: np.ndarray, f_c0: np.ndarray, contact: dict, margin: float, binding: dict) -> plt.Figure:
-    """Bilateral: components of ``f_c`` per vertex against the box ``+/-alpha``. Friction:
-    ``|f_t|`` against ``mu f_n`` per vertex (the cone holds where the bar is below the line)."""
+def figure_vertex_contact(f_c: np.ndarray, f_c0: np.ndarray, contact, margin: float, binding: dict) -> plt.Figure:
+    """``contact``: the task's contact model (:mod:`wrenchplan.contacts`). A box set: the
+    components of ``f_c`` per vertex against their bounds. A set described by a normal /
+    tangential split (friction cone, push-only contact): ``|f_t|`` against the admissible
+    tangential force at ``f_n`` per vertex (the set holds where the bar is below the line)."""
     n_v = len(f_c)
     cols = _vertex_colours(n_v)
     fig, ax = plt.subplots(figsize=(11, 4.2))
     bind_v = binding.get("vertex") if binding.get("kind") == "contact" else None
-    if contact["type"] == "friction":
-        n = np.asarray(contact["normal"], dtype=float)
+    bound = contact.box_bounds()
+    if bound is None:
         F = np.vstack([f_c0, f_c])
-        fn = F @ n
-        ft = np.linalg.norm(F - np.outer(fn, n), axis=1)
+        fn, ft = contact.normal_tangential(F)
         x = np.arange(len(F))
         bars = ax.bar(x - 0.2, ft, 0.4, color=[(0.5, 0.5, 0.5)] + list(cols), label=r"$|f_t|$ tangential")
-        ax.bar(x + 0.2, contact["mu"] * fn, 0.4, color="none", edgecolor="k", hatch="//", label=r"$\mu f_n$ (cone bound)")
-        ax.bar(x + 0.2, np.maximum(contact["mu"] * fn - margin, 0), 0.4, color="none", edgecolor="k", ls=":",
-               label=f"$\\mu f_n$ - margin {margin:g} N")
+        tb = contact.tangential_bound(fn)
+        ax.bar(x + 0.2, tb, 0.4, color="none", edgecolor="k", hatch="//", label="admissible tangential force")
+        ax.bar(x + 0.2, np.maximum(tb - margin, 0), 0.4, color="none", edgecolor="k", ls=":",
+               label=f"admissible - margin {margin:g} N")
         if bind_v is not None:
             bars[bind_v + 1].set_edgecolor(BINDING)
             bars[bind_v + 1].set_linewidth(2.5)
         step = max(1, int(np.ceil(n_v / 24)))
         ax.set_xticks(x[::step], (["nominal $f_c^*$"] + [f"v{i}" for i in range(n_v)])[::step])
         ax.set_ylabel("force [N]")
-        ax.set_title(f"Support force in the friction cone, $\\mu$ = {contact['mu']:g} "
+        ax.set_title(f"Support force: {contact.describe()} "
                      r"(applied by the hand on the surface; $f_n = f_c \cdot n_c$)", fontsize=10)
     else:
         rows = f_c.shape[1]
         labels = ["$f_x$", "$f_y$", "$f_z$", "$m_x$", "$m_y$", "$m_z$"][:rows]
-        bound = np.array([contact["alpha"]] * 3 + [contact.get("alpha_moment", 0.0)] * (rows - 3))
         x = np.arange(rows)
         width = 0.8 / (n_v + 1)
         ax.bar(x - 0.4 + 0.5 * width, f_c0 / bound, width, color="0.5", label="nominal $f_c^*$")
@@ -143,14 +144,14 @@ def figure_vertex_contact(f_c: np.ndarray, f_c0: np.ndarray, contact: dict, marg
         ax.hlines([lim, -lim], -0.5, rows - 0.5, colors="k", linestyles=":")
         ax.set_xticks(x, labels)
         ax.set_xlim(-0.5, rows - 0.5)
-        ax.set_ylabel(r"$f_c / \alpha$ [-]")
-        ax.set_title(f"Support wrench against the box |f_c| <= alpha = {contact['alpha']:g} N (±1; dotted: contact margin "
-                     f"{margin:g} N)", fontsize=10)
+        ax.set_ylabel(r"$f_c$ / bound [-]")
+        ax.set_title(f"Support wrench against its box: {contact.describe()} (±1; dotted: "
+                     f"contact margin {margin:g} N)", fontsize=10)
     ax.grid(True, axis="y", lw=0.4, alpha=0.5)
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     fig.suptitle(r"Support contact force at the vertices of $W_e^d$", fontsize=12)
     fig.tight_layout(rect=(0, 0, 0.93 if n_v > MANY else 1.0, 1))
-    if n_v > MANY and contact["type"] != "friction":
+    if n_v > MANY and bound is not None:
         _vertex_key(fig, n_v)
     return fig
 
@@ -200,18 +201,11 @@ def figure_vertex_slack(slacks: np.ndarray, names: Sequence[str], units: Sequenc
 
 
 # ------------------------------------------------------------------ report section
-def slack_scales(rec: dict) -> np.ndarray:
-    """Half range of each constraint of ``check.constraints`` (``tau_lim``, ``alpha``; the
-    friction cone: ``mu |f_c*|``, at least 1 N)."""
+def slack_scales(rec: dict, contact) -> np.ndarray:
+    """Half range of each constraint of ``check.constraints``: ``tau_lim`` for the torques,
+    the contact model's :meth:`~wrenchplan.contacts.base.ContactModel.slack_scales` for the rest."""
     half = 0.5 * (np.array(rec["tau_max"], float) - np.array(rec["tau_min"], float))
-    out = list(np.repeat(half, 2))
-    c = rec["contact"]
-    for name in rec["check"]["constraints"]["names"][len(out):]:
-        if c["type"] == "friction":
-            out.append(max(c["mu"] * float(np.linalg.norm(rec["f_c"])), 1.0))
-        else:
-            out.append(c.get("alpha_moment", 1.0) if name.startswith("f_c[m") else c["alpha"])
-    return np.array(out)
+    return np.concatenate([np.repeat(half, 2), contact.slack_scales(np.array(rec["f_c"], float))])
 
 
 def vertex_blocks(a, to_figure) -> list:
@@ -229,15 +223,20 @@ def vertex_blocks(a, to_figure) -> list:
     for r, s in zip(rows, S):
         j = int(np.argmin(s))
         fc = fmt_vec(r["f_c"], 2) if "f_c" in r else "n/a"
-        table.append([str(r["vertex"]), fmt_vec(r["f_e"], 2), fc, f"{s[j]:.3f}", f"{names[j]} [{units[j]}]"])
+        table.append([str(r["vertex"]), fmt_vec(r["f_e"], 2), fc, f"{s[j]:.3f} {units[j]}", f"{names[j]}"])
     b = rec["binding"]
+    six_e = len(rec["f_e_nominal"]) == 6
+    six_c = rec["contact"].get("rows") == 6
+    t_unit = units[0] if units else "N m"
     blocks = [Heading("Per vertex of W_e^d"), Paragraph(
-        f"Joint torques and support force predicted at each vertex by the linear maps of the optimized state, and the slack "
-        f"of every constraint (margins: torque {rec['margins']['torque']:g}, contact {rec['margins']['contact']:g}, "
-        f"wrench ball {rec['margins']['wrench_ball']:g}). Binding: {b['constraint']} at vertex {b['vertex']}, slack "
-        f"{b['slack']:.3f} {b['unit']}."),
-        Table("vertices", ["vertex", "f_e (N)", "f_c (N)", "min slack", "binding constraint at this vertex"], table,
-              "From solution.json (check.vertices).")]
+        f"Joint torques and support force predicted at each vertex of W_e^d ({len(rows)} checked wrenches, those of "
+        "the task's wrench set) by the linear maps of the optimized state, and the slack of every constraint (margins: "
+        f"torque {rec['margins']['torque']:g} {t_unit}, contact {rec['margins']['contact']:g} N, wrench ball "
+        f"{rec['margins']['wrench_ball']:g} {'N, N m' if six_e else 'N'}). Binding: {b['constraint']} at vertex "
+        f"{b['vertex']}, slack {b['slack']:.3f} {b['unit']}."),
+        Table("vertices", ["vertex", "f_e (N" + (", N m)" if six_e else ")"), "f_c (N" + (", N m)" if six_c else ")"),
+                           "min slack", "binding constraint at this vertex"], table,
+              "From solution.json (check.vertices); slack in the unit of its constraint.")]
     unit = units[0] if units else "N m"
     fig = figure_vertex_torques(tau, np.array(rec["tau_a"], float), np.array(rec["tau_min"], float),
                                 np.array(rec["tau_max"], float), rec["margins"]["torque"], rec["actuated_joints"],
@@ -246,10 +245,12 @@ def vertex_blocks(a, to_figure) -> list:
                             "arms at each vertex (bars), nominal tau_a* (black ticks), limits at ±1.", svg=True))
     if "f_c" in rows[0]:
         fc = np.array([r["f_c"] for r in rows], float)
-        fig = figure_vertex_contact(fc, np.array(rec["f_c"], float), rec["contact"], rec["margins"]["contact"], b)
-        what = "|f_t| against mu f_n" if rec["contact"]["type"] == "friction" else "components against the box ±alpha"
+        contact = a.opt.task.contact
+        fig = figure_vertex_contact(fc, np.array(rec["f_c"], float), contact, rec["margins"]["contact"], b)
+        what = ("|f_t| against the admissible tangential force" if contact.box_bounds() is None
+                else "components against the box")
         blocks.append(to_figure("vertex_contact", fig, f"Support force at each vertex: {what}.", svg=True))
-    fig = figure_vertex_slack(S, names, units, kinds, slack_scales(rec), b)
+    fig = figure_vertex_slack(S, names, units, kinds, slack_scales(rec, a.opt.task.contact), b)
     blocks.append(to_figure("vertex_slack", fig, "Slack of each constraint at each vertex; colour relative to the "
                             "constraint's half range, text in its unit; the binding pair framed.", svg=True))
     return blocks

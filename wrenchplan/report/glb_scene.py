@@ -13,9 +13,9 @@ from typing import Dict, Sequence
 import numpy as np
 import trimesh
 
-from ..io.meshes import COLOURS
+from ..palette import COLOURS
 from ..polytope import Polytope
-from .robot_render import RobotGeometry, world_triangles
+from ..io.robot_geometry import RobotGeometry, skeleton, world_triangles
 
 Z_UP_TO_Y_UP = np.array([[1.0, 0, 0, 0], [0, 0, 1.0, 0], [0, -1.0, 0, 0], [0, 0, 0, 1.0]])
 
@@ -47,7 +47,8 @@ def _mesh(V, F, rgba) -> trimesh.Trimesh:
 
 def build_scene(geo: RobotGeometry, q: np.ndarray, polytopes: Dict[str, Polytope], task_point: np.ndarray,
                 scale: float, surfaces: Sequence[dict] = (), points: Sequence[tuple] = ()) -> trimesh.Scene:
-    """The scene: robot triangles at ``q`` (grey), 3D ``polytopes`` (``COLOURS``) at
+    """The scene: robot triangles at ``q`` (grey), a skeleton (``link_i`` tubes, ``joint_i``
+    balls) for the bodies without meshes, 3D ``polytopes`` (``COLOURS``) at
     ``task_point + scale * f``, ``surfaces`` (``corners`` or ``segment``, ``colour``,
     ``label``) and small spheres at ``points`` ``(xyz, rgba, name)``."""
     scene = trimesh.Scene()
@@ -59,15 +60,19 @@ def build_scene(geo: RobotGeometry, q: np.ndarray, polytopes: Dict[str, Polytope
         robot.merge_vertices()
         robot.visual = trimesh.visual.TextureVisuals(material=_material((0.85, 0.85, 0.87, 1.0)))
         scene.add_geometry(robot, node_name="robot", geom_name="robot")
-    else:  # no meshes: a tube per skeleton segment
-        from .robot_render import skeleton
-
-        segs, _ = skeleton(geo, q)
-        for i, (a, b) in enumerate(segs):
-            if np.linalg.norm(b - a) > 1e-6:
-                tube = trimesh.creation.cylinder(radius=0.015, segment=np.vstack([a, b]), sections=12)
-                tube.visual = trimesh.visual.TextureVisuals(material=_material((0.6, 0.6, 0.6, 1.0)))
-                scene.add_geometry(tube, node_name=f"link_{i}", geom_name=f"link_{i}")
+    # links without visual geometry (an elastic base chain, a mast): a tube per joint-to-joint
+    # segment and a ball per joint, so the scene shows every link of the robot
+    segs, joints = skeleton(geo, q, bare_only=True)
+    for i, (a, b) in enumerate(segs):
+        if np.linalg.norm(b - a) > 1e-6:
+            tube = trimesh.creation.cylinder(radius=0.015, segment=np.vstack([a, b]), sections=12)
+            tube.visual = trimesh.visual.TextureVisuals(material=_material((0.6, 0.6, 0.6, 1.0)))
+            scene.add_geometry(tube, node_name=f"link_{i}", geom_name=f"link_{i}")
+    for i, p in enumerate(joints):
+        ball = trimesh.creation.icosphere(subdivisions=1, radius=0.025)
+        ball.apply_translation(p)
+        ball.visual = trimesh.visual.TextureVisuals(material=_material((0.45, 0.45, 0.45, 1.0)))
+        scene.add_geometry(ball, node_name=f"joint_{i}", geom_name=f"joint_{i}")
     for key, poly in polytopes.items():
         if poly is None or poly.is_empty or poly.dim != 3 or len(poly.faces) == 0:
             continue

@@ -10,7 +10,7 @@ import base64
 import html
 import re
 
-from . import Bullets, Document, Figure, Heading, Paragraph, Table
+from . import Banner, Bullets, Document, Figure, Heading, Paragraph, Table
 from .markdown import alt_text
 
 STYLE = """
@@ -26,6 +26,13 @@ figure { margin: 1em 0; }
 figure img { max-width: 100%; border: 1px solid #ddd; }
 figcaption { font-style: italic; font-size: 0.9em; }
 code { background: #f3f3f3; padding: 0 0.2em; }
+.verdict { border: 3px solid; border-radius: 6px; padding: 0.6em 1em; margin: 1em 0 1.5em 0; }
+.verdict .status { font-size: 1.6em; font-weight: bold; margin: 0 0 0.3em 0; letter-spacing: 0.03em; }
+.verdict ul { margin: 0.3em 0 0 0; }
+.verdict.accepted { border-color: #2e7d32; background: #e8f5e9; }
+.verdict.accepted .status { color: #1b5e20; }
+.verdict.rejected { border-color: #c62828; background: #ffebee; }
+.verdict.rejected .status { color: #b71c1c; }
 """
 
 
@@ -44,7 +51,14 @@ def render_html(doc: Document) -> str:
            f"<title>{html.escape(doc.title)}</title>", f"<style>{STYLE}</style>", "</head>", "<body>",
            f"<h1>{html.escape(doc.title)}</h1>"]
     for b in doc.blocks:
-        if isinstance(b, Heading):
+        if isinstance(b, Banner):
+            kind = "accepted" if b.accepted else "rejected"
+            out.append(f'<div id="verdict" class="verdict {kind} {html.escape(b.status)}">'
+                       f'<p class="status">VERDICT: {html.escape(b.status.upper())}</p>'
+                       f"<p>{_inline(b.headline)}</p>"
+                       + ("<ul>" + "".join(f"<li>{_inline(line)}</li>" for line in b.lines) + "</ul>" if b.lines else "")
+                       + "</div>")
+        elif isinstance(b, Heading):
             out.append(f"<h{b.level}>{_inline(b.text)}</h{b.level}>")
         elif isinstance(b, Paragraph):
             out.append(f"<p>{_inline(b.text)}</p>")

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from . import Bullets, Document, Figure, Heading, Paragraph, Table
+from . import Banner, Bullets, Document, Figure, Heading, Paragraph, Table
 
 
 def _text(text: str) -> str:
@@ -27,7 +27,10 @@ def render_markdown(doc: Document) -> str:
     """Markdown text; each table is preceded by ``<!-- table: key -->``."""
     out = [f"# {_text(doc.title)}", ""]
     for b in doc.blocks:
-        if isinstance(b, Heading):
+        if isinstance(b, Banner):
+            out += [f"> **VERDICT: {b.status.upper()}** — {_text(b.headline)}", ">"]
+            out += [f"> - {_text(line)}" for line in b.lines] + [""]
+        elif isinstance(b, Heading):
             out += ["#" * b.level + " " + _text(b.text), ""]
         elif isinstance(b, Paragraph):
             out += [_text(b.text), ""]

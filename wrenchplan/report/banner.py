@@ -1,0 +1,211 @@
+"""The report's verdict: one banner at the top and the verification table.
+
+Everything comes from the stored plan's :class:`~wrenchplan.verdict.Verdict` (``solution.json``
+joined with ``verify/verify.json`` by :func:`~wrenchplan.io.plan_file.load_plan`) and from
+the verification record itself (``stored.verification``); nothing is re-decided here, so
+the banner, ``solution.json``, ``verify.json`` and the CLI exit code agree.
+"""
+
+from __future__ import annotations
+
+import re
+from typing import List, Mapping, Optional, Sequence
+
+import numpy as np
+
+from . import Banner, Table
+
+HEADLINES = {
+    "feasible": "valid by the linear check (every vertex of W_e^d (+) B_eps inside W_e, thesis 3.22-3.26; no state "
+                "problem); not verified beyond the linearization (run `wrenchplan verify`).",
+    "verified": "valid by the linear check, and every verification that ran passed.",
+    "infeasible": "NOT a valid plan: the linear check fails.",
+    "fails-nonlinear": "NOT a valid plan: the linear check passes, but the nonlinear statics of `wrenchplan verify` fail.",
+    "fails-simulation": "NOT a valid plan: the linear check passes, but the closed-loop simulation of "
+                        "`wrenchplan verify --simulate` fails.",
+}
+
+
+# the verification rows the banner repeats (the report's verification table has them all)
+BANNER_ROWS = (("nonlinear statics (E) at every vertex", ("nonlinear min slack, least-effort tau' (per kind)",
+                                                         "nonlinear min slack")),
+               ("closed-loop simulation", ("max support slip", "RMS tool-force error", "peak |tau - mid| / tau_lim")))
+
+
+def kind_units(names: Sequence[str], units: Sequence[str]) -> dict:
+    """``{"torque": "N m", "contact": "N"}``: the unit(s) of each constraint kind (callers
+    add ``"q_f"``, the unit of the base deflection)."""
+    out: dict = {}
+    for n, u in zip(names, units):
+        kind = "torque" if n.startswith("tau[") else "contact"
+        if u not in out.setdefault(kind, []):
+            out[kind].append(u)
+    return {k: " or ".join(v) for k, v in out.items()}
+
+
+def slack_text(value, unit: str, digits: int = 3) -> str:
+    return "n/a" if value is None else f"{float(value):.{digits}f} {unit}"
+
+
+def by_kind_text(by_kind: Mapping, units: Mapping) -> str:
+    """``torque 1.234 N m, contact 5.678 N``."""
+    return ", ".join(f"{k} {slack_text(v, units.get(k, ''))}" for k, v in sorted(by_kind.items()) if v is not None)
+
+
+def _vec_text(value, unit: str, per_row: Optional[Sequence[str]] = None) -> str:
+    """``1.5 N``, ``[1.5; 0.25] N``, or with ``per_row`` units that differ ``[1.5 N; 0.02 N m]``."""
+    arr = np.ravel(np.asarray(value, dtype=float)) if value is not None else np.zeros(0)
+    if arr.size == 0:
+        return "n/a"
+    if per_row is not None and len(per_row) == arr.size and len(set(per_row)) > 1:
+        return "[" + "; ".join(f"{x:.3g} {u}" for x, u in zip(arr, per_row)) + "]"
+    if per_row is not None and len(per_row) == arr.size and per_row:
+        unit = per_row[0]
+    if arr.size == 1:
+        return f"{arr[0]:.3g} {unit}"
+    return "[" + "; ".join(f"{x:.3g}" for x in arr) + f"] {unit}"
+
+
+def grouped_min(rows, unit_of: Mapping) -> List[tuple]:
+    """``[(label, min slack, unit)]`` over ``rows`` (``{constraint name: slack}`` each), per
+    constraint kind and unit: ``torque``, ``contact`` (``contact force`` / ``contact
+    moment`` when a 6-row contact mixes N and N m)."""
+    best: dict = {}
+    for row in rows:
+        for name, s in (row or {}).items():
+            if s is None or name not in unit_of:
+                continue
+            key = ("torque" if name.startswith("tau[") else "contact", unit_of[name])
+            best[key] = min(best.get(key, np.inf), float(s))
+    mixed = {k for k, _ in best if sum(1 for kk, _ in best if kk == k) > 1}
+    out = []
+    for (kind, unit), value in sorted(best.items()):
+        label = kind if kind not in mixed else f"{kind} {'moment' if unit == 'N m' else 'force'}"
+        out.append((label, value, unit))
+    return out
+
+
+def groups_text(groups) -> str:
+    """``torque 1.234 N m, contact 5.678 N``."""
+    return ", ".join(f"{label} {slack_text(v, u)}" for label, v, u in groups)
+
+
+def parse_groups(by_group: Mapping) -> List[tuple]:
+    """``{"torque [N m]": x, ...}`` (verify's ``min_slack_by_group``) as ``[(label, x, unit)]``."""
+    out = []
+    for key, value in by_group.items():
+        m = re.match(r"^(.*?)\s*\[(.*)\]$", str(key))
+        out.append((m.group(1), value, m.group(2)) if m else (str(key), value, ""))
+    return out
+
+
+def nonlinear_by_kind(part: Mapping, record: Optional[Mapping], unit_of: Mapping) -> List[tuple]:
+    """Smallest slack per constraint kind and unit of the nonlinear static check: verify's
+    ``min_slack_by_group``, else computed from ``verify.json``'s points, else the verdict's
+    ``min_slack_by_kind``."""
+    for src in (part, record or {}):
+        if isinstance(src.get("min_slack_by_group"), Mapping) and src["min_slack_by_group"]:
+            return parse_groups(src["min_slack_by_group"])
+    points = (record or {}).get("points") or []
+    if points:
+        cons = (record or {}).get("constraints") or {}
+        units = dict(zip(cons.get("names", ()), cons.get("units", ()))) or dict(unit_of)
+        return grouped_min((p.get("slacks") for p in points), units)
+    if isinstance(part.get("min_slack_by_kind"), Mapping):
+        return [(k, v, "") for k, v in sorted(part["min_slack_by_kind"].items())]
+    return []
+
+
+def verification_rows(verdict, verification: Optional[Mapping], units: Mapping,
+                      unit_of: Optional[Mapping] = None) -> List[List[str]]:
+    """``[[quantity, value with unit]]`` of the verifications that ran (empty if none);
+    ``unit_of``: the unit of each constraint name."""
+    ver = verification or {}
+    rows = []
+    nl = verdict.nonlinear if verdict.nonlinear is not None else ver.get("nonlinear")
+    if isinstance(nl, Mapping):
+        rows.append(["nonlinear statics (E) at every vertex", "passed" if nl.get("passed") else "FAILED"])
+        kinds = nonlinear_by_kind(nl, ver.get("nonlinear"), unit_of or {})
+        if kinds:
+            rows.append(["nonlinear min slack, least-effort tau' (per kind)", groups_text(kinds)])
+        elif nl.get("min_slack") is not None:
+            rows.append(["nonlinear min slack", slack_text(nl["min_slack"], nl.get("unit", "(N m torque, N contact)"))])
+        nrec = ver.get("nonlinear") or {}
+        pred = nrec.get("linear_prediction") if isinstance(nrec.get("linear_prediction"), Mapping) else {}
+        lin_groups = pred.get("min_slack_by_group") or nl.get("linear_prediction_min_slack_by_group")
+        if lin_groups:
+            rows.append(["linear-map prediction at the same points (per kind)", groups_text(parse_groups(lin_groups))])
+        for key, label, unit in (("max_tau_difference", "max |tau_a nonlinear - linear|", units.get("torque", "N m")),
+                                 ("max_f_c_difference", "max |f_c nonlinear - linear|", "N"),
+                                 ("max_moment_difference", "max |contact moment nonlinear - linear|", "N m")):
+            val = nl.get(key, nrec.get(key))
+            if key == "max_moment_difference" and (ver.get("contact") or {}).get("rows") != 6:
+                continue
+            if val is not None:
+                rows.append([label, slack_text(val, nrec.get(key.replace("max_", "") + "_unit", unit))])
+    dyn = verdict.dynamic if verdict.dynamic is not None else ver.get("simulation")
+    if isinstance(dyn, Mapping):
+        sim = {**(ver.get("simulation") or {}), **dyn}
+        err_unit = sim.get("error_unit", "N")
+        rows.append(["closed-loop simulation", "passed" if sim.get("passed") else "FAILED"])
+        for key, label, unit in (("max_slip_mm", "max support slip", "mm"), ("rms_error", "RMS tool-force error", err_unit),
+                                 ("max_error", "max tool-force error", err_unit),
+                                 ("peak_torque_utilization", "peak |tau - mid| / tau_lim", "(1 = at the limit)"),
+                                 ("time_in_slip", "time in slip", "s"), ("time_separated", "time separated", "s"),
+                                 ("max_base_deflection", "max base deflection |q_f|", units.get("q_f", "rad"))):
+            if sim.get(key) is not None and np.size(sim[key]):
+                per_row = sim.get("rms_error_units") if key in ("rms_error", "max_error") else None
+                rows.append([label, _vec_text(sim[key], unit, per_row)])
+        if sim.get("diverged"):
+            rows.append(["diverged", "yes"])
+        if sim.get("ran") is False and sim.get("reason"):
+            rows.append(["problem", f"simulation could not run: {sim['reason']}"])
+        for text in list(sim.get("problems") or sim.get("failures") or [])[:5]:
+            rows.append(["problem", str(text)])
+    return rows
+
+
+def verdict_banner(verdict, verification: Optional[Mapping], units: Mapping, changes: Sequence[str] = (),
+                   unoptimized=None, record: Optional[Mapping] = None) -> Banner:
+    """The banner: status, the linear check's numbers, the reasons, the verification
+    numbers, the inputs changed since the solve, and the comparison state's status.
+    ``record``: ``solution.json`` (its per-vertex slacks give the minimum per kind and unit)."""
+    b = verdict.binding
+    unit_of = constraint_units(record)
+    groups = grouped_min((v.get("slacks") for v in (record or {}).get("check", {}).get("vertices", [])), unit_of)
+    per_kind = groups_text(groups) if groups else by_kind_text(verdict.min_slack_by_kind, units)
+    lines = [f"linear check: min slack {slack_text(verdict.min_slack, b.get('unit', ''))}, binding {b.get('constraint')} "
+             f"at vertex {b.get('vertex')} ({b.get('kind')})" + (f"; per kind: {per_kind}" if per_kind else "")]
+    lines += [f"reason: {r}" for r in verdict.reasons]
+    ver_rows = verification_rows(verdict, verification, units, unit_of)
+    if ver_rows:
+        shown = dict((k, v) for k, v in ver_rows if k != "problem")
+        for head, keys in BANNER_ROWS:
+            if head in shown:
+                lines.append(f"{head}: {shown[head]}" + "".join(f"; {k} {shown[k]}" for k in keys if k in shown))
+        lines += [f"problem: {v}" for k, v in ver_rows if k == "problem"][:3]
+    else:
+        lines.append("verification: none in this folder (`wrenchplan verify DIR [--simulate]` adds it)")
+    if changes:
+        lines += [f"INPUT CHANGED since the solve: {c}" for c in changes]
+    else:
+        lines.append("inputs: unchanged since the solve (task, robot spec and URDF match their recorded hashes)")
+    if unoptimized is not None:
+        lines.append(f"unoptimized comparison state: {unoptimized.status.upper()}, min slack "
+                     f"{slack_text(unoptimized.min_slack, unoptimized.binding.get('unit', ''))}")
+    return Banner(verdict.status, verdict.accepted, HEADLINES.get(verdict.status, verdict.status), lines)
+
+
+def constraint_units(record: Optional[Mapping]) -> dict:
+    """``{constraint name: unit}`` of ``solution.json``'s vertex check."""
+    cons = (record or {}).get("check", {}).get("constraints", {})
+    return dict(zip(cons.get("names", ()), cons.get("units", ())))
+
+
+def verification_table(key: str, verdict, verification: Optional[Mapping], units: Mapping,
+                       record: Optional[Mapping] = None) -> Optional[Table]:
+    rows = verification_rows(verdict, verification, units, constraint_units(record))
+    if not rows:
+        return None
+    return Table(key, ["quantity", "value"], [["verdict", verdict.status.upper()]] + rows,
+                 "From the plan's verdict and verify.json (slacks: >= 0 holds).")

@@ -1,0 +1,105 @@
+"""The report's configuration section: the robot in ``q*`` and in the unoptimised state,
+with the support surface, the task wall, the contact point and the nominal wrenches."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..contact_set import tangent_basis
+from ..palette import rgba01
+from . import Heading, Paragraph, fmt_vec
+from ..io.robot_geometry import RobotGeometry
+from .robot_render import figure_configuration, rectangle
+
+ARROW_LENGTH = 0.3  # [m] drawn for the largest nominal force of all states shown
+
+
+def scene_surfaces(task, contact_point) -> list:
+    """The support surface (its bounds, or 0.6 m around the contact point) and the task wall.
+
+    Task files give no task wall: it is drawn through ``xi_e^d`` facing the mean desired
+    force (the tool pushes on it), or facing the support surface when that mean is zero.
+    """
+    s = task.surface
+    cp = np.asarray(contact_point, float)
+    out = []
+    if s.kind == "plane":
+        u, v = (s.u_axis, s.v_axis) if s.u_axis is not None else tangent_basis(s.normal)
+        ub = s.u_bounds or (-0.3 + (cp - s.point) @ u, 0.3 + (cp - s.point) @ u)
+        vb = s.v_bounds or (-0.3 + (cp - s.point) @ v, 0.3 + (cp - s.point) @ v)
+        c = s.point + 0.5 * (ub[0] + ub[1]) * u + 0.5 * (vb[0] + vb[1]) * v
+        out.append({"corners": rectangle(c, u, v, 0.5 * (ub[1] - ub[0]), 0.5 * (vb[1] - vb[0])),
+                    "colour": (0.55, 0.45, 0.3, 0.3), "label": "support surface X_c"})
+    else:
+        out.append({"segment": np.vstack([s.point, s.end]), "colour": (0.55, 0.45, 0.3, 1.0), "label": "support bar X_c"})
+    mean = np.asarray(task.wrench_set.vertices, float)[:, :3].mean(axis=0)
+    n = mean if np.linalg.norm(mean) > 1e-6 else (-s.normal if s.normal is not None else np.array([1.0, 0, 0]))
+    n = n / np.linalg.norm(n)
+    u, v = tangent_basis(n)
+    out.append({"corners": rectangle(task.position, u, v, 0.3, 0.3), "colour": (0.4, 0.5, 0.65, 0.25),
+                "label": "task wall (drawn, not in the task file)"})
+    return out
+
+
+def arrow_scale(task, f_cs) -> tuple:
+    """One force-arrow scale [m/N] for every panel: ``ARROW_LENGTH`` for the largest of
+    ``|f_e*|`` and the ``|f_c|`` of all states; returns ``(scale, largest force [N])``."""
+    top = max([float(np.linalg.norm(task.wrench_set.nominal[:3]))]
+              + [float(np.linalg.norm(np.asarray(f)[:3])) for f in f_cs] + [1e-9])
+    return ARROW_LENGTH / top, top
+
+
+def configuration_blocks(a, geo: RobotGeometry, to_figure) -> list:
+    """Blocks of the configuration section (``a``: the analyses of ``report.build``)."""
+    rec, task, model = a.record, a.opt.task, a.opt.model
+    frames = (rec["task_frame"], rec["contact_frame"])
+    surfaces = scene_surfaces(task, rec["contact"]["point"])
+    k, top = arrow_scale(task, [rec["f_c"], rec["unoptimized"]["f_c"]])
+
+    def panel(r, title, view, pc):
+        tool = task.position + pc.analysis.task_position_error
+        f_e, f_c = np.asarray(task.wrench_set.nominal[:3]), np.asarray(r["f_c"][:3], float)
+        return {"title": f"{title}\narrows: {ARROW_LENGTH:g} m = {top:.1f} N", "q": np.array(r["q"], float), "view": view,
+                "points": [(r["contact"]["point"], "k", "support contact point")],
+                "arrows": [(tool, k * f_e, rgba01("W_e_d", 1.0)[:3], "f_e* on the task object"),
+                           (np.array(r["contact"]["point"], float), k * f_c, rgba01("W_e_c", 1.0)[:3],
+                            "f_c* on the support surface")]}
+
+    q = np.array(rec["q"], float)
+    q0 = q.copy()
+    q0[model.flex_idx] = 0.0
+    shift = model.placement(q, model.task_frame).translation - model.placement(q0, model.task_frame).translation
+    unit = flex_unit(model)
+    text = (f"Base deflection q_f* = {fmt_vec(rec['q_f'], 4)} {unit} (flexible joints {', '.join(rec['flexible_joints'])}); "
+            f"it moves the task frame by {1000 * np.linalg.norm(shift):.1f} mm against the rigid base. "
+            f"Support contact point xi_c = {fmt_vec(rec['contact']['point'], 3)} m; "
+            f"f_c* = {fmt_vec(rec['f_c'], 2)} {_contact_unit(rec)}. "
+            f"Robot drawn from the plan's URDF (inputs/robot.urdf): {geo.mesh_source}; the grey lines are the kinematic "
+            "skeleton (joint to joint), the only drawing of links without visual geometry. "
+            f"Both figures use one force-arrow scale ({ARROW_LENGTH:g} m = {top:.1f} N) and the same axis limits in "
+            "every panel.")
+    fig = figure_configuration(geo, [panel(rec, "optimized q*, oblique", (20, -60), a.opt),
+                                     panel(rec, "optimized q*, front (x-z)", (0, -90), a.opt)], surfaces,
+                               "Optimized configuration q*", frames)
+    cmp = figure_configuration(geo, [panel(rec, "optimized q*", (20, -60), a.opt),
+                                     panel(rec["unoptimized"], "unoptimized q", (20, -60), a.unopt)], surfaces,
+                               "Optimized vs. unoptimized configuration (thesis Figs. 3.19a/c, 3.24a/c)", frames)
+    return [Heading("Configuration"), Paragraph(text),
+            to_figure("configuration", fig, "The robot in q* with the support surface, the task wall, the contact point and "
+                      "the nominal wrenches (applied by the robot) as arrows."),
+            to_figure("configuration_optimized_vs_unoptimized", cmp, "Optimized q* (left) and the unoptimized "
+                      "configuration (right), same arrow scale and axis limits.")]
+
+
+def flex_unit(model) -> str:
+    """Unit of ``q_f``: rad for revolute flexible joints, m for prismatic ones."""
+    pm = model.model
+    kinds = set()
+    for name in model.spec.flexible_joints:
+        shortname = pm.joints[pm.getJointId(name)].shortname()
+        kinds.add("m" if shortname.startswith("JointModelP") else "rad")
+    return "/".join(sorted(kinds)) if kinds else "rad"
+
+
+def _contact_unit(rec: dict) -> str:
+    return "[N; N; N; N m; N m; N m]" if rec["contact"].get("rows") == 6 else "N"

@@ -1,0 +1,160 @@
+"""Figures of ``wrenchplan verify``: slack per point, tool-wrench tracking, support contact,
+joint torques, base deflection. Pure functions from a :class:`~wrenchplan.verify.run.VerifyResult`
+to matplotlib :class:`~matplotlib.figure.Figure` objects (Agg canvas, no display); the
+caller saves them (:func:`wrenchplan.io.verify_output.write_verify_output`).
+"""
+
+from __future__ import annotations
+
+from typing import Dict
+
+import numpy as np
+from matplotlib.figure import Figure
+
+AXES = ("x", "y", "z", "mx", "my", "mz")
+KIND_LABEL = {"torque": "joint torque slack", "contact": "support slack"}
+
+
+def _groups(nl) -> list:
+    """``(kind, unit, columns)`` per constraint kind and unit (e.g. grip forces [N] and moments [N m])."""
+    out = []
+    for kind in dict.fromkeys(nl.kinds):
+        for unit in dict.fromkeys(u for k, u in zip(nl.kinds, nl.units) if k == kind):
+            cols = [j for j, (k, u) in enumerate(zip(nl.kinds, nl.units)) if k == kind and u == unit]
+            out.append((kind, unit, cols))
+    return out
+
+
+def nonlinear_figure(result) -> Figure:
+    """Min slack per point and constraint kind: linear prediction, nonlinear least-effort,
+    nonlinear controller ``tau'`` (same points and margins, no wrench ball)."""
+    nl, plan = result.nonlinear, result.plan
+    pts, groups = nl.points, _groups(nl)
+    fig = Figure(figsize=(6.5, 2.2 + 1.8 * len(groups)))
+    x = np.arange(len(pts))
+    for g, (kind, unit, cols) in enumerate(groups):
+        ax = fig.add_subplot(len(groups), 1, g + 1)
+        lin = [float(p.linear_slacks[cols].min()) for p in pts]
+        least = [float(p.slacks[cols].min()) for p in pts]
+        ctl = [float(p.controller_slacks[cols].min()) if p.controller.converged else np.nan for p in pts]
+        ax.bar(x - 0.27, lin, 0.27, label="linear prediction (B_tau, B_c)")
+        ax.bar(x, least, 0.27, label="nonlinear (E), least-effort tau'")
+        ax.bar(x + 0.27, ctl, 0.27, label="nonlinear (E), controller tau'")
+        for i, p in enumerate(pts):
+            if not (p.equilibrium.converged and p.controller.converged):
+                ax.annotate("no eq.", (i, 0.0), ha="center", va="bottom", fontsize=7, color="r")
+        ax.axhline(0.0, color="k", lw=0.8)
+        ax.set_ylabel(f"{KIND_LABEL.get(kind, kind)}\n[{unit}]", fontsize=8)
+        ax.set_xticks(x, [p.label.replace("vertex ", "v").replace("sample ", "s") for p in pts] if g == len(groups) - 1
+                      else [""] * len(pts), rotation=90, fontsize=7)
+        if g == 0:
+            ax.legend(fontsize=7, ncol=3, loc="lower center", bbox_to_anchor=(0.5, 1.0))
+    fig.suptitle(f"{plan.task.name} ({plan.state_name}): min slack per point (task margins, no wrench ball)",
+                 fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+def _tracking(sim, title: str) -> Figure:
+    r, units = sim.run, sim.summary.error_units
+    n = r.f_e.shape[1]
+    fig = Figure(figsize=(8, 1.3 + 1.2 * n))
+    for i in range(n):
+        ax = fig.add_subplot(n, 1, i + 1)
+        ax.plot(r.t, r.f_d[:, i], "k--", lw=1, label="desired f_e^d")
+        if not np.array_equal(r.f_r, r.f_d):
+            ax.plot(r.t, r.f_r[:, i], ":", color="0.45", lw=1, label="prefiltered reference")
+        ax.plot(r.t, r.f_e[:, i], lw=1, label="measured")
+        ax.set_ylabel(f"f_e,{AXES[i]} [{units[i]}]", fontsize=8)
+        if i == 0:
+            rms = ", ".join(f"{v:.2f} {u}" for v, u in zip(sim.summary.rms_error, units))
+            ax.set_title(f"{title}: tool wrench (RMS error {rms})", fontsize=9)
+            ax.legend(fontsize=8)
+    ax.set_xlabel("t [s]")
+    fig.tight_layout()
+    return fig
+
+
+def _contact(sim, contact, title: str) -> Figure:
+    r = sim.run
+    box = contact.box_bounds()
+    moments = box is not None and len(box) == 6
+    fig = Figure(figsize=(8, 7 if moments else 5))
+    rows = 3 if moments else 2
+    ax = fig.add_subplot(rows, 1, 1)
+    if box is None:
+        fn, ft = contact.normal_tangential(r.f_c)
+        ax.plot(r.t, ft, label="|f_t|")
+        ax.plot(r.t, contact.mu * fn if hasattr(contact, "mu") else fn, "k--",
+                label="mu f_n" if hasattr(contact, "mu") else "f_n")
+    else:
+        for i in range(3):
+            ax.plot(r.t, r.f_c[:, i], label=f"f_c,{AXES[i]}")
+        for s in (1, -1):
+            ax.axhline(s * box[0], color="k", ls="--", lw=0.8)
+    ax.set_ylabel("support force [N]")
+    ax.set_title(f"{title}: support contact")
+    ax.legend(fontsize=8)
+    if moments:
+        ax = fig.add_subplot(rows, 1, 2)
+        for i in range(3, 6):
+            ax.plot(r.t, r.f_c[:, i], label=f"f_c,{AXES[i]}")
+        for s in (1, -1):
+            ax.axhline(s * box[3], color="k", ls="--", lw=0.8)
+        ax.set_ylabel("support moment [N m]")
+        ax.legend(fontsize=8)
+    ax = fig.add_subplot(rows, 1, rows)
+    ax.plot(r.t, r.slip * 1e3)
+    ax.set_ylabel("slip [mm]")
+    ax.set_xlabel("t [s]")
+    fig.tight_layout()
+    return fig
+
+
+def _torques(sim, model, title: str) -> Figure:
+    r = sim.run
+    mid = 0.5 * (model.tau_max + model.tau_min)
+    tn = (r.tau_cmd - mid) / model.tau_lim
+    fig = Figure(figsize=(8, 4.5))
+    ax = fig.add_subplot()
+    for j, name in enumerate(model.spec.actuated_joints):
+        ax.plot(r.t, tn[:, j], lw=0.8, label=name)
+    for s in (1, -1):
+        ax.axhline(s, color="k", ls="--", lw=0.8)
+    ax.set_ylim(-1.15, 1.15)
+    ax.set_ylabel("(tau - mid) / tau_lim [-]")
+    ax.set_xlabel("t [s]")
+    ax.set_title(f"{title}: normalized joint torques (peak {sim.summary.peak_torque_utilization:.2f})")
+    ax.legend(fontsize=6, ncol=4, loc="upper center", bbox_to_anchor=(0.5, -0.15))
+    fig.tight_layout()
+    return fig
+
+
+def _base(sim, model, title: str) -> Figure:
+    r = sim.run
+    fig = Figure(figsize=(8, 3.5))
+    ax = fig.add_subplot()
+    for j, name in enumerate(model.spec.flexible_joints):
+        ax.plot(r.t, r.q_f[:, j], label=name)
+    unit = "m" if all(u == "N" for u in model.torque_units) else "rad"
+    ax.set_ylabel(f"q_f [{unit}]")
+    ax.set_xlabel("t [s]")
+    ax.set_title(f"{title}: base deflection")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def verify_figures(result) -> Dict[str, Figure]:
+    """``{file name: figure}``: ``nonlinear.png`` and, with a simulation, ``tracking.png``,
+    ``contact.png``, ``torques.png``, ``base.png``."""
+    out = {"nonlinear.png": nonlinear_figure(result)}
+    sim = result.simulation
+    if sim is not None:
+        plan = result.plan
+        title = f"{plan.task.name} ({plan.state_name})"
+        out["tracking.png"] = _tracking(sim, title)
+        out["contact.png"] = _contact(sim, plan.task.contact, title)
+        out["torques.png"] = _torques(sim, plan.model, title)
+        out["base.png"] = _base(sim, plan.model, title)
+    return out
