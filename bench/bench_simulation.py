@@ -3,7 +3,8 @@
 Simulated seconds per wall-clock second for the dual-Panda robot at a 1 ms step: the whole
 loop (forward kinematics, support stick/slip contact, task wall, controller (3.9)+(3.30),
 pinocchio ABA, semi-implicit Euler), driven along the plan's vertex tour and drilling
-ramp. Goal (issue 5): at least 10x faster than real time.
+ramp (3-row or 6-row support and task alike). Goal (issue 5): at least 10x faster than
+real time.
 
     python bench/bench_simulation.py                  # solves tasks/friction_II.yaml first
     python bench/bench_simulation.py --solution DIR   # an existing `wrenchplan solve` folder
@@ -28,10 +29,12 @@ import pinocchio as pin
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from wrenchplan.io.plan_file import load_plan  # noqa: E402
 from wrenchplan.io.results import jsonable  # noqa: E402
 from wrenchplan.io.solution_file import write_plan  # noqa: E402
 from wrenchplan.solve import solve_file  # noqa: E402
-from wrenchplan.verify.run import SimulationOptions, load_plan, simulate_plan  # noqa: E402
+from wrenchplan.verify.plan import VerifyPlan  # noqa: E402
+from wrenchplan.verify.run import SimulationOptions, simulate_plan  # noqa: E402
 
 
 def main(argv=None) -> int:
@@ -47,7 +50,7 @@ def main(argv=None) -> int:
         folder.mkdir()
         print("solving tasks/friction_II.yaml ...", file=sys.stderr)
         write_plan(solve_file(ROOT / "tasks" / "friction_II.yaml"), folder, ["ply"])
-    plan = load_plan(folder)
+    plan = VerifyPlan.from_stored(load_plan(folder))
     options = SimulationOptions(dt=args.dt)
     simulate_plan(plan, SimulationOptions(dt=args.dt, drilling=False, ramp=0.1, hold=0.05))  # warm-up
     runs = []
@@ -65,7 +68,8 @@ def main(argv=None) -> int:
     result = {
         "benchmark": "closed-loop simulation real-time factor",
         "robot": plan.model.spec.name, "task": plan.task.name, "n_dof": plan.model.nv,
-        "contact": plan.task.contact.type, "dt": args.dt, "integrator": "semi-implicit Euler + pinocchio ABA",
+        "contact": plan.task.contact.type, "contact_rows": plan.task.contact.rows, "task_rows": plan.task.task_rows,
+        "dt": args.dt, "integrator": "semi-implicit Euler + pinocchio ABA",
         "real_time_factor_median": rtf, "cpu_real_time_factor_median": cpu_rtf, "us_per_step_median": us_per_step,
         "load_average": os.getloadavg(), "goal": ">= 10x", "meets_goal": rtf >= 10.0,
         "runs": runs,

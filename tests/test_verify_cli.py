@@ -3,22 +3,28 @@
 from __future__ import annotations
 
 import json
+import logging
 import shutil
+from dataclasses import replace
 
 import numpy as np
 import pytest
 import yaml
 from click.testing import CliRunner
 
+from wrenchplan.api import load_task
 from wrenchplan.cli.main import cli
+from wrenchplan.contacts import UnilateralContact
+from wrenchplan.errors import InputError
+from wrenchplan.io.results import jsonable
 from wrenchplan.io.solution_file import write_plan
 from wrenchplan.solve import solve_file
-from wrenchplan.analysis import analyze_state
-from wrenchplan.check import load_task_and_model
 from wrenchplan.state import State
-from wrenchplan.verify.run import LoadedPlan, check_nonlinear, simulate_plan, verify_solution
+from wrenchplan.verdict import Verdict
+from wrenchplan.verify.plan import VerifyPlan
+from wrenchplan.verify.run import check_nonlinear, simulate_plan, verify_plan, verify_solution
 
-from conftest import ROBOTS, ROOT, TINY_TASK
+from conftest import ROOT, TINY_STATE, TINY_TASK
 
 
 def run(*args):
@@ -48,7 +54,7 @@ def test_verified_plan_exit_0_and_json_matches_library(plan):
     assert res.exit_code == 0, res.output
     assert "VERIFIED" in res.output
     data = json.loads((plan / "verify" / "verify.json").read_text())
-    assert data["verdict"] == "verified" and data["reasons"] == []
+    assert data["verdict"]["status"] == "verified" and data["verdict"]["accepted"] and data["reasons"] == []
     labels = [p["label"] for p in data["nonlinear"]["points"]]
     assert labels == [f"vertex {i}" for i in range(8)] + [f"sample {i}" for i in range(4)]
     lib = verify_solution(plan, samples=4)
@@ -56,23 +62,35 @@ def test_verified_plan_exit_0_and_json_matches_library(plan):
     assert all(p["converged"] for p in data["nonlinear"]["points"])
     assert (plan / "verify" / "nonlinear.png").stat().st_size > 1000
     np.testing.assert_allclose(lib.nonlinear.points[-1].f_e, data["nonlinear"]["points"][-1]["f_e"])  # seeded
+    # the one decision: the verdict stored by the solve, joined with this verification
+    stored = Verdict.from_dict(json.loads((plan / "solution.json").read_text())["verdict"])
+    assert stored.status == "feasible"
+    assert data["verdict"] == jsonable(stored.with_verification(nonlinear=lib.nonlinear.record()).to_dict())
+    assert data["verdict"]["nonlinear"]["unit"] in ("N", "N m") and data["verdict"]["nonlinear"]["failures"] == []
+    # the two linear minimum slacks are labelled
+    assert data["linear_check"]["label"] == "linear check with wrench ball and margins"
+    assert data["nonlinear"]["linear_prediction"]["label"].startswith("linear prediction at the same points")
+    assert "linear check with wrench ball and margins" in res.output and "linear prediction at the same" in res.output
 
 
 def test_simulate_writes_time_series_figures_and_summary(plan, tmp_path):
     out = tmp_path / "v"
     res = run("verify", plan, "--simulate", "--out", out, "--json", "--no-drilling")
     assert res.exit_code == 0, res.output
-    data = json.loads(res.output)
+    data = json.loads(res.stdout)
     sim = data["simulation"]
     assert sim["passed"] and sim["max_slip_mm"] == 0.0 and sim["peak_torque_utilization"] < 1.0
-    assert max(sim["rms_error"]) < 0.05
-    assert sim["settings"]["dt"] == 1e-3 and "Euler" in sim["settings"]["integrator"]
+    assert max(sim["rms_error"]) < 0.05 and sim["error_units"] == ["N"] * 3
+    assert sim["settings"]["dt_s"] == 1e-3 and "Euler" in sim["settings"]["integrator"]
+    dyn = data["verdict"]["dynamic"]
+    assert data["verdict"]["status"] == "verified" and dyn["passed"] and dyn["ran"]
+    assert dyn["rms_error"] == pytest.approx(sim["rms_error"]) and dyn["max_slip_mm"] == sim["max_slip_mm"]
     header = (out / "timeseries.csv").read_text().splitlines()[0].split(",")
     for col in ("t", "f_e_x", "f_d_z", "f_c_y", "friction_ratio", "slip_mm", "tau_normalized_r_x", "q_f_flex_x"):
         assert col in header
     npz = np.load(out / "timeseries.npz")
     assert npz["f_e"].shape == npz["f_d"].shape
-    assert npz["t"][-1] == pytest.approx(sim["simulated_time"] - 1e-3, abs=0.011)
+    assert npz["t"][-1] == pytest.approx(sim["simulated_time_s"] - 1e-3, abs=0.011)
     for png in ("tracking.png", "contact.png", "torques.png", "base.png"):
         assert (out / png).stat().st_size > 1000
     assert sorted(data["files"]) == sorted(p.name for p in out.iterdir())
@@ -87,18 +105,15 @@ def test_refuses_to_overwrite(plan):
 
 def test_fails_nonlinear_names_the_point(plan, tmp_path):
     """The same plan against a task whose support box is tighter than its contact forces."""
-    task = yaml.safe_load(TINY_TASK.read_text())
-    task["robot"] = str(ROBOTS / "tiny.yaml")
+    copy = plan / "inputs" / "task.yaml"
+    task = yaml.safe_load(copy.read_text())
     task["contact"]["alpha"] = 0.9
-    path = tmp_path / "tight.yaml"
-    path.write_text(yaml.safe_dump(task))
-    sol = json.loads((plan / "solution.json").read_text())
-    sol["task_file"] = str(path)
-    (plan / "solution.json").write_text(json.dumps(sol))
+    copy.write_text(yaml.safe_dump(task))
     res = run("verify", plan, "--json")
     assert res.exit_code == 1, res.output
-    data = json.loads(res.output)
-    assert data["verdict"] == "fails-nonlinear"
+    data = json.loads(res.stdout)
+    assert data["verdict"]["status"] == "fails-nonlinear" and not data["verdict"]["accepted"]
+    assert data["verdict"]["nonlinear"]["failures"] and data["verdict"]["nonlinear"]["min_slack"] < 0
     assert any(r.startswith("vertex ") and "f_c[fz]" in r for r in data["reasons"])
     bad = [p for p in data["nonlinear"]["points"] if p["min_slack"] < 0]
     assert bad and all(p["slacks"]["f_c[fz] lower"] < 0 for p in bad)
@@ -109,8 +124,8 @@ def test_unstable_feedback_fails_simulation_exit_1(plan, tmp_path):
     the statics pass, the closed loop does not."""
     res = run("verify", plan, "--simulate", "--ki", "1000", "--no-drilling", "--no-figures", "--json")
     assert res.exit_code == 1, res.output
-    data = json.loads(res.output)
-    assert data["verdict"] == "fails-simulation" and data["nonlinear"]["passed"]
+    data = json.loads(res.stdout)
+    assert data["verdict"]["status"] == "fails-simulation" and data["nonlinear"]["passed"]
     assert any("torque limit exceeded" in r for r in data["reasons"])
     assert data["simulation"]["peak_torque_utilization"] > 1.0
 
@@ -127,14 +142,62 @@ def test_bad_options_exit_2(plan, args, text):
     assert res.exit_code == 2 and text in res.output
 
 
-def test_bad_folder_and_missing_task_file_exit_2(plan, tmp_path):
+def test_bad_folder_and_missing_task_copy_exit_2(plan, tmp_path):
     res = run("verify", tmp_path / "nowhere")
     assert res.exit_code == 2 and "solution.json" in res.output
-    sol = json.loads((plan / "solution.json").read_text())
-    sol["task_file"] = str(tmp_path / "gone.yaml")
-    (plan / "solution.json").write_text(json.dumps(sol))
+    (plan / "inputs" / "task.yaml").unlink()
     res = run("verify", plan)
-    assert res.exit_code == 2 and "task_file" in res.output and "Traceback" not in res.output
+    assert res.exit_code == 2 and "inputs.task" in res.output and "Traceback" not in res.output
+
+
+def test_library_errors_name_keys_not_cli_flags(plan):
+    """verify's library raises with neutral keys; only the CLI speaks of --samples / --state."""
+    for kwargs, key in (({"samples": -1}, "samples"), ({"state": "best"}, "state")):
+        with pytest.raises(InputError) as err:
+            verify_solution(plan, **kwargs)
+        assert err.value.key == key and "--" not in str(err.value)
+
+
+def test_quiet_and_verbose_after_the_subcommand(plan, tmp_path):
+    """`wrenchplan verify DIR -q` parses and silences the progress lines the default shows;
+    `-v` adds detail."""
+    seen = []
+
+    class Grab(logging.Handler):
+        def emit(self, record):
+            seen.append(record.getMessage())
+
+    logger = logging.getLogger("wrenchplan")
+    grab = Grab()
+    logger.addHandler(grab)
+    try:
+        assert run("verify", plan, "--no-figures", "--out", tmp_path / "a").exit_code == 0
+        assert any(m.startswith("verify: nonlinear statics") for m in seen)
+        seen.clear()
+        res = run("verify", plan, "--no-figures", "--out", tmp_path / "b", "-q")
+        assert res.exit_code == 0, res.output
+        assert not any(m.startswith("verify: ") for m in seen)
+        assert run("verify", plan, "--no-figures", "--out", tmp_path / "c", "-v").exit_code == 0
+        assert any(m.startswith("verify: nonlinear statics passed in") for m in seen)  # -v: detail
+    finally:
+        logger.removeHandler(grab)
+
+
+def test_static_check_runs_when_the_simulation_cannot():
+    """A contact kind the simulation has no model of (the frictionless unilateral contact):
+    the static check still runs and is reported; the dynamic part did not pass, with the reason."""
+    task, model = load_task(TINY_TASK)
+    task = replace(task, contact=UnilateralContact(3, task.contact.normal))
+    st = State(TINY_STATE["q"], TINY_STATE["tau_a"], TINY_STATE["f_c"], np.diag(TINY_STATE["K_a"]))
+    plan = VerifyPlan.of_state(task, model, st)
+    assert plan.verdict.accepted
+    res = verify_plan(plan, simulate=True)
+    assert res.simulation is None and "unilateral" in res.simulation_error
+    assert len(res.nonlinear.points) == 8 and res.nonlinear.passed
+    assert res.verdict.nonlinear["passed"]
+    assert res.verdict.dynamic["passed"] is False and res.verdict.dynamic["ran"] is False
+    assert res.verdict.status == "fails-simulation" and not res.verdict.accepted
+    assert any("could not run" in r for r in res.reasons)
 
 
 def test_unoptimized_state_goes_to_its_own_folder(plan):
@@ -191,10 +254,10 @@ UNOPTIMIZED = dict(
 
 
 def friction_plan(state_name):
-    task, model = load_task_and_model(ROOT / "tasks" / "friction_II.yaml")
+    task, model = load_task(ROOT / "tasks" / "friction_II.yaml")
     d = OPTIMIZED if state_name == "optimized" else UNOPTIMIZED
     st = State(d["q"], d["tau_a"], d["f_c"], np.diag(d["K_a"]))
-    return LoadedPlan(ROOT, {}, task, model, state_name, st, analyze_state(model, task, st))
+    return VerifyPlan.of_state(task, model, st, state_name)
 
 
 def test_friction_plan_holds_and_unoptimized_slips():
@@ -202,13 +265,13 @@ def test_friction_plan_holds_and_unoptimized_slips():
     within the torque limits; the unoptimized state, driven the same way, slips where its
     polytope check said the friction cone is left."""
     opt = friction_plan("optimized")
-    assert opt.analysis.check.feasible and check_nonlinear(opt).passed
+    assert opt.analysis.check.fits and check_nonlinear(opt).passed
     s = simulate_plan(opt).summary
     assert s.passed, s.problems
     assert s.max_slip_mm == 0.0 and s.time_in_slip == 0.0 and s.peak_torque_utilization < 1.0
     assert max(s.rms_error) < 0.5
     un = friction_plan("unoptimized")
-    assert not un.analysis.check.feasible and not check_nonlinear(un).passed
+    assert not un.analysis.check.fits and not check_nonlinear(un).passed
     s = simulate_plan(un).summary
     assert s.max_slip_mm > 10.0 and not s.passed
     violated = {f"vertex {v['vertex']}" for v in un.analysis.check.violations()}

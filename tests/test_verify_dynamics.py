@@ -6,19 +6,24 @@ from __future__ import annotations
 import time
 
 import numpy as np
+import pinocchio as pin
 import pytest
 from scipy.spatial import ConvexHull
 
+from wrenchplan.api import load_task
 from wrenchplan.io.robot_file import read_robot_spec
 from wrenchplan.model import RobotModel
+from wrenchplan.state import State
 from wrenchplan.stiffness import compute_stiffness_maps, effective_stiffness
 from wrenchplan.verify.contact_model import ContactParams, FrictionContact, SpringContact
 from wrenchplan.verify.controller import ControllerGains, build_controller, feedback_map
 from wrenchplan.verify.dynamics import mechanical_energy, simulate
 from wrenchplan.verify.nonlinear_static import Hold, solve_with_continuation
-from wrenchplan.verify.trajectory import drilling_ramp, largest_push, vertex_tour
+from wrenchplan.verify.plan import VerifyPlan
+from wrenchplan.verify.run import SimulationOptions, build_contacts, simulate_plan
+from wrenchplan.verify.trajectory import WrenchTrajectory, drilling_ramp, largest_push, vertex_tour
 
-from conftest import PANDA_READY, ROBOTS
+from conftest import PANDA_READY, ROBOTS, ROOT
 
 F_C = np.array([-10.0, 0.0, 0.0])
 F_E = np.array([10.0, 0.0, 0.0])
@@ -186,3 +191,108 @@ def test_trajectories_visit_every_vertex_inside_the_set():
     drill = drilling_ramp(V, nominal, ramp=3.0, hold=1.0)
     np.testing.assert_allclose(drill.sample(np.array([0.5 + 1.5]))[0], [30.0, 0.0, 0.0])
     assert tour.then(drill).duration == pytest.approx(tour.duration + drill.duration)
+
+
+def test_preloaded_6d_spring_gives_the_nominal_wrench_and_a_rotational_stiffness():
+    """A 6-row pose spring: the nominal wrench at the nominal pose, ``k_r`` times a small rotation."""
+    p0, R0 = np.array([0.3, -0.2, 1.0]), pin.rpy.rpyToMatrix(0.3, -0.2, 0.5)
+    w0 = np.array([10.0, -4.0, 2.0, 0.5, -0.3, 0.2])
+    cp = ContactParams(5e4, 500.0, 400.0, 4.0)
+    s = SpringContact.preloaded(cp, p0, w0, R0)
+    np.testing.assert_allclose(s.wrench(pin.SE3(R0, p0), np.zeros(6)), w0, atol=1e-12)
+    dR = pin.exp3(np.array([0.0, 0.0, 1e-3]))                  # 1 mrad about world z
+    w = s.wrench(pin.SE3(dR @ R0, p0), np.r_[0, 0, 0, 0, 0, 0.01])
+    # to first order in the rotation (the BCH cross term n0 x dtheta / 2 is ~3e-4 N m)
+    np.testing.assert_allclose(w[3:] - w0[3:], [0.0, 0.0, 400.0 * 1e-3 + 4.0 * 0.01], atol=5e-4)
+    np.testing.assert_allclose(w[:3], w0[:3], atol=1e-12)
+
+
+def test_6d_task_on_a_6_row_grip_holds_the_nonlinear_equilibrium(dual_panda, make_equilibrium_state):
+    """The pipe-grasp task (6-D task wrench, 6-row grip), from an exact equilibrium of the dual
+    Panda: ramp to a vertex with moments and hold it. The PI loop (3.30) brings the tool
+    wrench to the vertex on every row, and the rest state is the nonlinear (E) solve with the
+    same 6-D support and wall compliances and the controller's tau' range: the moments are
+    applied on the right frames, with the right signs."""
+    task, _ = load_task(ROOT / "tasks" / "extra" / "pipe_grasp_6d.yaml")
+    q = np.zeros(dual_panda.nv)
+    q[dual_panda.act_idx] = np.r_[PANDA_READY, PANDA_READY]
+    f_e0 = task.wrench_set.nominal
+    K_a = np.diag(np.r_[[87.0] * 4, [12.0] * 3, [87.0] * 4, [12.0] * 3])
+    st = make_equilibrium_state(dual_panda, q, -f_e0, f_e0, K_a)
+    plan = VerifyPlan.of_state(task, dual_panda, st)
+    v = f_e0 + np.array([5.0, -4.0, 3.0, 0.4, -0.3, 0.2])       # inside the box of the task
+    traj = WrenchTrajectory(np.array([0.0, 0.1, 0.6, 6.0]), np.array([f_e0, f_e0, v, v]),
+                            ("nominal", "nominal", "vertex", "vertex"))
+    options = SimulationOptions()
+    res = simulate_plan(plan, options, traj)
+    run = res.run
+    assert not run.diverged and run.f_e.shape[1] == 6 and run.f_c.shape[1] == 6
+    np.testing.assert_allclose(run.f_e[-1], v, atol=1e-3)
+    support, wall, _ = build_contacts(plan, options)
+    C = options.support.compliance(6)
+    hold = Hold(support.anchor, wall.anchor, support.R_anchor, wall.R_anchor, C, C)
+    eq = solve_with_continuation(dual_panda, st, f_e0, v, hold=hold, closure="controller",
+                                 P=feedback_map(plan.analysis.maps))
+    assert eq.converged
+    np.testing.assert_allclose(run.f_c[-1], eq.f_c, atol=2e-3)
+    np.testing.assert_allclose(run.tau_cmd[-1], eq.tau_a, atol=2e-3)
+    assert np.abs(eq.f_c[3:] - st.f_c[3:]).max() > 0.1          # the grip moments really changed
+    s = res.summary
+    assert s.error_units == ("N",) * 3 + ("N m",) * 3 and s.max_contact_moment > 0.0
+
+
+def test_reference_prefilter_is_a_monotone_unit_gain_filter(tiny, make_equilibrium_state):
+    """A step of f_e^d: the prefiltered reference moves monotonically to it (a weighted mean
+    of past references, so it never leaves a convex set holding them), and (1 + w t) e^(-w t)
+    is what is left of the step after t."""
+    st, maps, _, p_e = setup(tiny, make_equilibrium_state, TINY_K_A)
+    ctrl = build_controller(tiny, st, maps, F_E, p_e, ControllerGains(reference_bandwidth=10.0))
+    step = F_E + np.array([5.0, -3.0, 1.0])
+    r = np.array([ctrl.filter_reference(step, 1e-4).copy() for _ in range(10000)])   # 1 s
+    d = np.diff(r, axis=0) * np.sign(step - F_E)
+    assert np.all(d >= -1e-12)                                     # monotone: no overshoot
+    left = (step - r[999]) / (step - F_E)                          # after 0.1 s
+    np.testing.assert_allclose(left, 2.0 * np.exp(-1.0), rtol=2e-3)
+    assert np.abs(r[-1] - step).max() < 1e-3 * 5.0
+    off = build_controller(tiny, st, maps, F_E, p_e, ControllerGains(reference_bandwidth=0.0))
+    np.testing.assert_array_equal(off.filter_reference(step, 1e-3), step)
+
+
+# friction_I's optimised plan as the solve of commit 2c31af6 wrote it (little preload: f_n =
+# 10.4 N, mu f_n = 3.1 N at the apex f_e = 0); K_a is diagonal.
+FRICTION_I_2C31AF6 = dict(
+    q=[-0.01118078067467671, 0.013659751511686184, -0.010057933231906084, 0.008155180605433519,
+       0.5473317426499777, -0.7898991372193155, -0.5301477158543261, -2.6310064368721857, 1.3495359132163602,
+       2.9580337971396493, 0.5891404934642192, 0.6938142907092674, -0.5842940959796953, -0.48492853442937806,
+       -2.4566687302664123, 0.9291114917428134, 3.355758961079306, -0.12594905999722616],
+    tau_a=[0.7618034024283826, 0.5047848597318974, 9.478257580390736, 22.384417798158434, -2.214037679493333,
+           0.27474265914084844, -0.002499050310985885, -0.4257547259508924, -7.896420099923922, 7.095543860230896,
+           21.41704531650067, -2.1322013675788436, 1.326320306338138, -0.030726404309570448],
+    f_c=[-10.441438431368844, -1.6496975498418272e-05, -3.564631288569387e-05],
+    K_a=[87.0, 87.0, 87.0, 87.0, 12.0, 12.0, 12.0, 87.0, 87.0, 87.0, 87.0, 12.0, 45.70040632993293, 12.0],
+)
+
+
+def test_prefilter_keeps_friction_I_from_slipping_on_the_return_to_the_apex(dual_panda):
+    """Issue 11 item 4: the lateral leg (vertex 5 -> 6, f_y from -10 to +10 N in 1 s) sets the
+    flexible base swinging; the return to the apex, where mu f_n is only 3.1 N, then slips.
+    The dynamic support-slack loss of the summary sees it: the whole 3.1 N of friction slack
+    at the apex, more than the task's 2 N contact margin. Through the reference prefilter
+    the same tour, plan and slip check hold."""
+    task, _ = load_task(ROOT / "tasks" / "friction_I.yaml")
+    d = FRICTION_I_2C31AF6
+    st = State(d["q"], d["tau_a"], d["f_c"], np.diag(d["K_a"]))
+    plan = VerifyPlan.of_state(task, dual_panda, st)
+    assert plan.verdict.accepted and plan.analysis.check.fits
+    V = task.wrench_set.vertices
+    np.testing.assert_allclose(V[[5, 6]], [[40.0, -10.0, 0.0], [40.0, 10.0, 0.0]])
+    tour = vertex_tour(V[[5, 6]], task.wrench_set.nominal)
+    raw = simulate_plan(plan, SimulationOptions(), tour).summary           # default: no prefilter
+    assert raw.max_slip_mm > 0.5 and any("slipped" in p for p in raw.problems)
+    assert [leg["to"] for leg in raw.legs if leg["slip_mm"] > 0.1] == ["nominal"]
+    apex_slack = float(task.contact.slacks(st.f_c)[0, 0])                 # mu f_n - |f_t| at f_e* [N]
+    assert apex_slack == pytest.approx(0.3 * 10.4414, abs=1e-3)
+    assert raw.contact_slack_loss == pytest.approx(apex_slack, abs=0.05) and raw.contact_slack_loss > 2.0
+    smooth = simulate_plan(plan, SimulationOptions(gains=ControllerGains(reference_bandwidth=10.0)), tour).summary
+    assert smooth.passed and smooth.max_slip_mm == 0.0, smooth.problems
+    assert max(smooth.rms_reference_error) < 0.5               # the loop still tracks its reference [N]

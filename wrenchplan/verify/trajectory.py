@@ -20,6 +20,8 @@ from typing import Tuple
 import numpy as np
 from scipy.spatial import ConvexHull
 
+from ..arrays import readonly
+
 
 @dataclass(frozen=True)
 class WrenchTrajectory:
@@ -37,9 +39,7 @@ class WrenchTrajectory:
 
     def __post_init__(self) -> None:
         for name in ("times", "wrenches"):
-            arr = np.array(getattr(self, name), dtype=float)
-            arr.setflags(write=False)
-            object.__setattr__(self, name, arr)
+            object.__setattr__(self, name, readonly(getattr(self, name)))
 
     @property
     def duration(self) -> float:
