@@ -71,6 +71,13 @@ class JointNotFound(InputError):
         self.name = name
 
 
+class OutputExists(InputError):
+    """An output would be replaced without the caller's consent (the CLI names ``--overwrite``)."""
+
+    def __init__(self, what: str, path) -> None:
+        super().__init__(f"{what} exists already; replacing it needs the overwrite option", path)
+
+
 class NumericalError(WrenchplanError):
     """A numerical condition that makes the analysis meaningless (e.g. singular ``Kbar``)."""
 

@@ -14,7 +14,7 @@ import traceback
 import click
 
 from ..progress import PROGRESS
-from ..errors import InputError, NumericalError, SolverError, WrenchplanError
+from ..errors import InputError, NumericalError, OutputExists, SolverError, WrenchplanError
 
 log = logging.getLogger("wrenchplan")
 MESH_FORMATS = ("ply", "stl", "glb")
@@ -41,6 +41,8 @@ def library_errors(func):
     def wrapper(*args, **kwargs):
         try:
             return func(*args, **kwargs)
+        except OutputExists as exc:
+            raise BadInput(f"{exc.file}: {exc.reason.split(';')[0]}; pass --overwrite to replace it") from None
         except InputError as exc:
             raise BadInput(str(exc)) from None
         except (NumericalError, SolverError) as exc:

@@ -13,7 +13,7 @@ import tempfile
 from pathlib import Path
 from typing import Iterator, Mapping
 
-from ..errors import InputError
+from ..errors import OutputExists
 
 
 def _umask() -> int:
@@ -25,7 +25,7 @@ def _umask() -> int:
 def check_writable(final: Path, overwrite: bool) -> None:
     """Refuse an existing output unless ``overwrite`` (before any work is done)."""
     if final.exists() and not overwrite:
-        raise InputError("output exists; pass --overwrite to replace it", final)
+        raise OutputExists("output", final)
 
 
 @contextlib.contextmanager

@@ -23,7 +23,7 @@ matplotlib.use("Agg")
 import numpy as np  # noqa: E402
 
 from ..check import PolytopeCheck, check_state  # noqa: E402
-from ..errors import InputError, NumericalError  # noqa: E402
+from ..errors import InputError, NumericalError, OutputExists  # noqa: E402
 from ..io.atomic import atomic_output_dir, write_files_atomic  # noqa: E402
 from ..io.plan_file import VERIFY_FOLDERS, StoredPlan, load_plan, verify_figures  # noqa: E402
 from ..progress import progress  # noqa: E402
@@ -213,7 +213,7 @@ def build_report(folder: Path, out: Optional[Path] = None, overwrite: bool = Fal
     stored = None if is_map else load_plan(folder)
     found = existing_outputs(out)
     if found and not overwrite:
-        raise InputError("a report exists already; pass --overwrite to replace it", found[0])
+        raise OutputExists("a report", found[0])
     files = make_map_report(folder, display_folder) if is_map else make_report(stored, display_folder)
     if out.is_dir():
         write_files_atomic(out, files, replace=("figures",))
