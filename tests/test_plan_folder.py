@@ -125,3 +125,16 @@ def test_missing_copy_is_an_input_error(solved, tmp_path):
     (out / "inputs" / "robot.urdf").unlink()
     res = run("check-polytope", out)
     assert res.exit_code == 2 and "inputs.urdf" in res.output
+
+
+def test_solve_verify_joins_the_verdict_everywhere(tmp_path):
+    """`solve --verify`: the exit code, verify.json, the loaded plan and the report banner agree."""
+    out = tmp_path / "o"
+    res = run("-q", "solve", TINY_TASK, "--out", out, "--verify", "--report", "--json")
+    assert res.exit_code == 0, res.output
+    summary = json.loads(res.output)
+    ver = json.loads((out / "verify" / "verify.json").read_text())
+    assert summary["verdict"]["status"] == ver["verdict"]["status"] == "verified"
+    assert ver["verdict"]["dynamic"]["passed"] and ver["verdict"]["nonlinear"]["passed"]
+    assert load_plan(out).verdict().status == "verified"
+    assert "VERDICT: VERIFIED" in (out / "report.md").read_text()

@@ -17,7 +17,8 @@ result types ``Plan``, ``PolytopeCheck``, ``StoredPlan``, ``Verdict``, ``State``
 
 __version__ = "0.2.0"
 
-_API = ("load_task", "load_robot", "solve", "check", "write_solution", "load_plan", "verify",
+_API = ("load_task", "load_robot", "solve", "check", "write_solution", "load_plan", "verify", "write_verification",
+        "build_report",
         "Plan", "PolytopeCheck", "StoredPlan", "State", "TaskSpec", "RobotModel")
 __all__ = list(_API) + ["Verdict", "WrenchplanError", "InputError", "__version__"]
 

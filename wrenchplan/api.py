@@ -87,5 +87,26 @@ def verify(folder, samples: int = 0, simulate: bool = False, state: str = "optim
                            options=options if options is not None else SimulationOptions())
 
 
-__all__ = ["load_task", "load_robot", "solve", "check", "write_solution", "load_plan", "verify",
+def write_verification(result, out_dir, overwrite: bool = False, figures: bool = True) -> dict:
+    """Write a verification (``verify.json``, time series, figures) atomically into
+    ``out_dir`` (``wrenchplan verify`` writes ``DIR/verify``); returns the summary."""
+    from .io.verify_output import write_verify_output
+    from .report.figures_verify import verify_figures
+
+    out_dir = Path(out_dir)
+    check_writable(out_dir, overwrite)
+    figs = verify_figures(result) if figures else {}
+    with atomic_output_dir(out_dir, overwrite) as tmp:
+        return write_verify_output(tmp, result, figs)
+
+
+def build_report(folder, out=None, overwrite: bool = False):
+    """``report.html``, ``report.md``, ``figures/``, ``scene.glb`` of a results folder (or a map folder)."""
+    from .report.build import build_report as _build
+
+    return _build(Path(folder), None if out is None else Path(out), overwrite)
+
+
+__all__ = ["load_task", "load_robot", "solve", "check", "write_solution", "load_plan", "verify", "write_verification",
+           "build_report",
            "Plan", "PolytopeCheck", "StoredPlan", "State", "TaskSpec", "RobotModel"]

@@ -19,6 +19,9 @@ COMMANDS = {
     "verify": ("wrenchplan.cli.verify", "verify", "Check a solved plan beyond its linearization."),
     "report": ("wrenchplan.cli.report", "report", "HTML/Markdown report of a solution folder."),
     "robot": ("wrenchplan.cli.robot", "robot", "Load a robot spec: joint table, frames, mass, picture."),
+    "map": ("wrenchplan.cli.map", "map_cmd", "Feasibility map: solve a task over a grid of task-file values."),
+    "simulate": ("wrenchplan.cli.simulate", "simulate", "Chapter 2: simulate the mast telerobot in a scenario."),
+    "modes": ("wrenchplan.cli.modes", "modes", "Chapter 2: mast modes (POD) and IMU placement and estimation."),
 }
 
 
