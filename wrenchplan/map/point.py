@@ -1,0 +1,155 @@
+"""Solve one grid point of a map inside a worker process.
+
+A job is a small picklable dict (the point's index, the task file path, the task mapping
+with the point's overrides applied, an optional warm start); the robot model is built once
+per worker process from the robot spec path and cached (a pinocchio ``Data`` does not
+travel; RESEARCH.md "Parallel and distributed execution"). The result is a plain dict of
+numbers and strings (:func:`plan_record`, the one adapter from a Plan), so it pickles
+cheaply and is written as JSON by the driver.
+
+Statuses: ``feasible`` / ``infeasible`` (the plan's verdict), ``unreachable`` (the IK found
+no pose, :class:`~wrenchplan.errors.UnreachableError`), ``error`` (any other exception; the
+message is kept).
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import time
+from pathlib import Path
+from typing import Optional
+
+STATUSES = ("feasible", "infeasible", "unreachable", "error")
+# Test-only fault hook: when CRASH_ENV is a file path that does not exist yet, the point
+# with index CRASH_AT_ENV (default: any) creates the file and kills its worker (os._exit):
+# one lost worker per map.
+CRASH_ENV = "WRENCHPLAN_MAP_TEST_CRASH"
+CRASH_AT_ENV = "WRENCHPLAN_MAP_TEST_CRASH_AT"
+THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+
+_MODELS: dict = {}
+
+
+def pin_threads() -> None:
+    """One BLAS/OpenMP thread per worker (effective when set before numpy loads)."""
+    for var in THREAD_VARS:
+        os.environ.setdefault(var, "1")
+
+
+def init_worker() -> None:
+    """Process-pool initializer: one thread, no per-stage progress lines from workers."""
+    pin_threads()
+    logging.getLogger("wrenchplan").setLevel(logging.WARNING)
+
+
+def cached_model(robot_file: Path):
+    """The :class:`~wrenchplan.model.RobotModel` of a robot spec, built once per process."""
+    from ..io.robot_file import read_robot_spec
+    from ..model import RobotModel
+
+    key = str(Path(robot_file).resolve())
+    stamp = os.stat(key).st_mtime_ns
+    hit = _MODELS.get(key)
+    if hit is None or hit[0] != stamp:
+        _MODELS[key] = (stamp, RobotModel(read_robot_spec(Path(key))))
+    return _MODELS[key][1]
+
+
+def _floats(values) -> list:
+    return [float(v) for v in values]
+
+
+def plan_record(plan) -> dict:
+    """The per-point result of a solved Plan: verdict, slack, binding constraint, ``q*``,
+    ``diag K_a*``, ``f_c*``, contact point. Units: slack in ``binding.unit`` (N or N m),
+    ``q`` [m or rad], ``K_a`` [N/m or N m/rad], ``f_c`` [N (, N m)], point [m]."""
+    import numpy as np
+
+    v = plan.verdict
+    b = v.binding
+    return {
+        "status": v.status if v.status in STATUSES else ("feasible" if v.accepted else "infeasible"),
+        "min_slack": float(v.min_slack),
+        "slack_unit": str(b.get("unit", "")),
+        "binding_constraint": str(b.get("constraint", "")),
+        "binding_kind": str(b.get("kind", "")),
+        "binding_vertex": int(b.get("vertex", -1)),
+        "min_slack_by_kind": {str(k): float(x) for k, x in dict(v.min_slack_by_kind).items()},
+        "q": _floats(plan.config.q),
+        "K_a_diag": _floats(np.diag(np.atleast_2d(plan.stiffness.K_a))),
+        "f_c": _floats(plan.config.f_c),
+        "contact_point": _floats(plan.optimized.analysis.contact_point),
+        "solve_time": float(plan.timings["total"]),
+    }
+
+
+def _better(a, b) -> bool:
+    """Is plan ``a`` better than plan ``b``: accepted first, then the larger min slack."""
+    return (a.verdict.accepted, a.verdict.min_slack) > (b.verdict.accepted, b.verdict.min_slack)
+
+
+def _crash_hook(index: int) -> None:
+    marker = os.environ.get(CRASH_ENV)
+    at = os.environ.get(CRASH_AT_ENV)
+    if marker and (at is None or int(at) == index):
+        try:
+            fd = os.open(marker, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
+        except FileExistsError:
+            return
+        os.close(fd)
+        os._exit(1)
+
+
+def solve_point(job: dict) -> dict:
+    """Solve one point: ``job`` = ``{index, task_path, mapping, warm_start, plans_dir}``.
+
+    With a warm start (a neighbour's ``q*``) the solve starts there; if that plan is not
+    accepted, a cold solve is run too and the better plan is kept (so a warm start never
+    turns a feasible point infeasible)."""
+    pin_threads()
+    logging.getLogger("wrenchplan").setLevel(logging.WARNING)
+    _crash_hook(int(job["index"]))
+    from ..errors import UnreachableError
+    from ..io.task_file import task_from_mapping
+    from ..solve import solve_task
+
+    t0 = time.perf_counter()
+    out = {"index": int(job["index"]), "pid": os.getpid(), "warm": "cold", "message": ""}
+    try:
+        task = task_from_mapping(job["mapping"], Path(job["task_path"]))
+        model = cached_model(task.robot_file)
+        warm = job.get("warm_start")
+        plan = None
+        if warm is not None:
+            import numpy as np
+
+            try:
+                plan = solve_task(task, model, warm_start=np.asarray(warm, dtype=float))
+                out["warm"] = "warm"
+            except UnreachableError:
+                raise
+            except Exception:  # a failed warm start falls back to the cold solve below
+                plan = None
+        if plan is None or not plan.verdict.accepted:
+            cold = solve_task(task, model)
+            if plan is None or _better(cold, plan):
+                plan, out["warm"] = cold, ("cold" if plan is None and warm is None else "cold-fallback")
+        out.update(plan_record(plan))
+        if job.get("plans_dir"):
+            from ..api import write_solution
+
+            write_solution(plan, Path(job["plans_dir"]) / str(job["index"]), overwrite=True)
+    except UnreachableError as exc:
+        out.update(status="unreachable", message=str(exc))
+    except Exception as exc:  # a point's failure is its status, not the map's
+        out.update(status="error", message=f"{type(exc).__name__}: {exc}")
+    out["wall_time"] = time.perf_counter() - t0
+    return out
+
+
+def warm_start_of(record: Optional[dict]):
+    """The warm start a finished point offers its neighbours (its ``q*``), or ``None``."""
+    if record is None or record.get("status") not in ("feasible", "infeasible"):
+        return None
+    return record.get("q")

@@ -1,0 +1,91 @@
+"""A map folder on disk: the grid manifest and one small JSON file per finished point.
+
+Layout of ``--out DIR``::
+
+    DIR/grid.json          what the map is of (task text hash, robot, axes): resume guard
+    DIR/points/<i>.json    the result of grid point i (flat C-order index), written
+                           atomically as soon as it completes
+    DIR/plans/<i>/         a full results folder per point (``--keep-plans``)
+    DIR/map.nc             the xarray Dataset (NetCDF), written at the end (partial=1 after Ctrl-C)
+    DIR/map.png            heat map of the margin and binding-constraint map
+
+Rerunning the same command on the same ``DIR`` skips the points already in ``points/``;
+a different task or grid is refused (``--overwrite`` starts afresh).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import shutil
+from pathlib import Path
+
+from ..errors import InputError
+from ..io.atomic import write_text_atomic
+from ..io.results import dumps
+
+FORMAT = "wrenchplan-map/1"
+MANIFEST = "grid.json"
+
+
+def sha256(text: str) -> str:
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+def manifest(task_file: Path, task_text: str, robot_file: Path, robot_text: str, grid, warm: bool) -> dict:
+    """What identifies a map: the task (by content), the robot spec and the grid axes."""
+    return {"format": FORMAT, "task_file": str(task_file), "task_sha256": sha256(task_text),
+            "robot_file": str(robot_file), "robot_sha256": sha256(robot_text), "grid": grid.to_dict(),
+            "warm_start": bool(warm)}
+
+
+def _same(a: dict, b: dict) -> list:
+    keys = ("format", "task_sha256", "robot_sha256", "grid", "warm_start")
+    return [k for k in keys if a.get(k) != b.get(k)]
+
+
+class MapStore:
+    """The per-point results of one map folder."""
+
+    def __init__(self, folder: Path) -> None:
+        self.folder = Path(folder)
+        self.points_dir = self.folder / "points"
+        self.plans_dir = self.folder / "plans"
+
+    @classmethod
+    def open(cls, folder: Path, meta: dict, overwrite: bool = False) -> "MapStore":
+        """Create ``folder``, or reopen it to resume the same map; refuse anything else."""
+        folder = Path(folder)
+        man = folder / MANIFEST
+        if folder.exists() and overwrite:
+            shutil.rmtree(folder) if folder.is_dir() else folder.unlink()
+        elif man.is_file():
+            try:
+                old = json.loads(man.read_text(encoding="utf-8"))
+            except (OSError, ValueError):
+                raise InputError("unreadable map manifest; overwrite the map to start afresh", man) from None
+            diff = _same(old, meta)
+            if diff:
+                raise InputError("this folder holds a map of a different " + ", ".join(diff)
+                                 + "; pass --overwrite to replace it", folder)
+        elif folder.exists() and (not folder.is_dir() or any(folder.iterdir())):
+            raise InputError("output exists and is not a map folder; pass --overwrite to replace it", folder)
+        store = cls(folder)
+        store.points_dir.mkdir(parents=True, exist_ok=True)
+        if not man.is_file():
+            write_text_atomic(man, dumps(meta))
+        return store
+
+    def done(self) -> dict:
+        """``{index: record}`` of the points already finished."""
+        out = {}
+        for path in self.points_dir.glob("*.json"):
+            try:
+                rec = json.loads(path.read_text(encoding="utf-8"))
+                out[int(rec["index"])] = rec
+            except (OSError, ValueError, KeyError):
+                continue  # a foreign file; the point is solved again
+        return out
+
+    def write(self, record: dict) -> None:
+        write_text_atomic(self.points_dir / f"{int(record['index'])}.json", dumps(record))
