@@ -110,10 +110,17 @@ class ImuReader:
 
     ``read(q, v)`` returns tilts ``log3(R R0^T)`` x/y per IMU [rad] (``R0`` at ``sensing.q0``) and
     world angular rates x/y [rad/s], plus Gaussian noise of the sensing's std when ``rng`` is given.
+    With ``cutoff_hz`` the readings pass a first-order low-pass (``y+ = y + a (y_raw - y)``,
+    ``a = 1 - exp(-2 pi f_c dt)``), which assumes one ``read`` per time step ``dt`` [s].
     """
 
-    def __init__(self, model: pin.Model, sensing: MastSensing, chosen: Sequence[int]) -> None:
+    def __init__(self, model: pin.Model, sensing: MastSensing, chosen: Sequence[int],
+                 cutoff_hz: float | None = None, dt: float = 1e-3) -> None:
         self.model, self.data, self.sensing = model, model.createData(), sensing
+        if cutoff_hz is not None and not cutoff_hz > 0:
+            raise InputError("IMU low-pass cut-off must be > 0 Hz", key="cutoff_hz")
+        self.alpha = None if cutoff_hz is None else 1.0 - np.exp(-2 * np.pi * cutoff_hz * dt)
+        self._filtered = None
         self.chosen = tuple(int(k) for k in chosen)
         self.ids = [model.getFrameId(sensing.segments[k]) for k in self.chosen]
         self.end = model.getFrameId(sensing.end_frame)
@@ -130,6 +137,10 @@ class ImuReader:
         if rng is not None:
             tilt = tilt + rng.normal(0.0, self.sensing.tilt_std, tilt.shape)
             rate = rate + rng.normal(0.0, self.sensing.rate_std, rate.shape)
+        if self.alpha is not None:   # the sensor's first-order low-pass, one call per step dt
+            y = np.concatenate([tilt, rate])
+            self._filtered = y if self._filtered is None else self._filtered + self.alpha * (y - self._filtered)
+            tilt, rate = self._filtered[:len(tilt)].copy(), self._filtered[len(tilt):].copy()
         return tilt, rate
 
     def mast_end(self) -> np.ndarray:
