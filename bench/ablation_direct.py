@@ -320,21 +320,22 @@ class DirectProblem:
         return np.hstack([s, cs])
 
     def _inequalities(self, xK, Kbar, U, K_e_T) -> np.ndarray:
-        """As ``StiffnessProblem.inequalities``: scaled vertex slacks with ``BUFFER``, the
-        stability margin ``lambda_min(sym Kbar) >= kappa``, ``K_e > 0``, and the deflection
-        bound ``|dq_i|_inf <= max_deflection`` at every vertex (``dq_i`` a variable here)."""
+        """As ``StiffnessProblem.inequalities``: one row per vertex, the largest of its scaled
+        slack violations (with ``BUFFER``) and of its deflection bound
+        ``|dq_i|_inf <= max_deflection`` (``dq_i`` a variable here); then the stability margin
+        ``lambda_min(sym Kbar) >= kappa`` and ``K_e > 0``."""
         p = self.prob
         sl = self.slacks(xK, U)
         scales = np.array([self.tau_lim[k // 2] for k in range(2 * self.n_a)] + [self.force_scale] * (sl.shape[1] - 2 * self.n_a))
-        s = BUFFER - (sl / scales).ravel()
+        s = BUFFER - sl / scales
         Kb = 0.5 * (Kbar + Kbar.T)
         Ke = 0.5 * (K_e_T + K_e_T.T)
         eig_b = (p.kappa - np.linalg.eigvalsh(Kb).min()) / p.kappa
         eig_e = 1e-6 - np.linalg.eigvalsh(Ke).min() / max(np.abs(Ke).max(), 1e-9)
         dq = np.zeros((len(self.dF_all), self.L.n))
         dq[self.moving] = U[: self.n_vert_blocks, self.L.kkt_slices()[0]]
-        defl = (np.abs(dq).ravel() - p.max_deflection) / p.max_deflection
-        return np.concatenate([s, [eig_b, eig_e], defl])
+        defl = (np.abs(dq) - p.max_deflection) / p.max_deflection
+        return np.concatenate([np.maximum(s.max(axis=1), defl.max(axis=1)), [eig_b, eig_e]])
 
     # -------------------------------------------------------- COBYLA interface
     def _cost_raw(self, y) -> float:

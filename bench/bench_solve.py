@@ -1,23 +1,26 @@
-"""Benchmark of issue 3: ``solve`` time per reference task, stages separately.
+"""Benchmark of issue 11: ``solve`` per reference task, old code and new code in one run.
 
-For every task in ``tasks/`` (or ``--tasks``), ``--repeats`` runs (default 5) of
-:func:`wrenchplan.solve.solve_task` in this process, after reading the task and the model
-(not timed; reading is reported once). Per stage (``Plan.timings``: ik, config, stiffness,
-check, unoptimized, total) the median and the range over the runs; the wall time of the
-whole call; verdict, min slack and binding constraint of the optimised and unoptimised
-states; evaluations. The solve is deterministic, so the runs must agree on the verdict and
-the slack (checked and reported as ``deterministic``).
+For every reference task (and the impossible task ``tasks/extra/impossible_wrist.yaml``):
 
-Thesis Tables 3.2/3.3: 19-127 s per task. Goal (issue 3): every task < 1 s on this 2-core
-machine.
+* ``solve_task`` timed in-process (task and model read first, not timed), ``--repeats``
+  runs, median and range, per stage (``Plan.timings``), with verdict, min slack, rounds
+  and evaluations;
+* ``wrenchplan solve TASK --out DIR`` end to end (a fresh interpreter: imports, solve,
+  meshes, solution.json), ``--cli-repeats`` runs, median.
+
+Both for *today's code* (a read-only checkout of commit 311ddaa, ``--old``, default
+``/work/baseline``; create one with ``git worktree add /work/baseline 311ddaa``) and for
+this tree, each in its own subprocess with its root first on ``sys.path``, task by task
+and alternating (old, new), so that both see the same machine load: the ratio is the
+same-run speed-up. The load average is recorded at start and end. Thesis Tables 3.2/3.3:
+19-127 s per task. Goal (issue 11): median ``solve_task`` < 1 s, ``wrenchplan solve``
+< 1.5 s on this 2-core machine.
 
 Usage::
 
-    python bench/bench_solve.py [--repeats 5] [--tasks bilateral_I,friction_II]
-    nohup python bench/bench_solve.py > bench/results/solve.log 2>&1 &
+    python bench/bench_solve.py [--repeats 3] [--cli-repeats 2] [--old /work/baseline] [--tasks bilateral_I,friction_II]
 
-Writes ``bench/results/solve.json`` (rewritten after every task, so a partial run leaves
-the tasks finished so far) and prints a markdown summary.
+Writes ``bench/results/solve.json`` (after every task) and ``solve.md``.
 """
 
 from __future__ import annotations
@@ -27,125 +30,189 @@ import json
 import os
 import platform
 import statistics
+import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
-
-from wrenchplan.check import load_task_and_model
-from wrenchplan.solve import solve_task
-
 from _common import RESULTS, ROOT, provenance, publish  # noqa: E402
 
-
+REFERENCE = ("bilateral_I", "bilateral_II", "bilateral_III", "friction_I", "friction_II", "friction_III")
+IMPOSSIBLE = "extra/impossible_wrist"
 STAGES = ("ik", "config", "stiffness", "check", "unoptimized", "total")
 
-
-def one_run(task, model) -> dict:
+# in-process worker: argv = root task_path repeats; prints one JSON line
+WORKER = r"""
+import json, sys, time
+root, task_path, repeats = sys.argv[1], sys.argv[2], int(sys.argv[3])
+sys.path.insert(0, root)
+from pathlib import Path
+from wrenchplan.check import load_task_and_model
+from wrenchplan.solve import solve_task
+task, model = load_task_and_model(Path(task_path))
+runs = []
+for _ in range(repeats):
     t0 = time.perf_counter()
     plan = solve_task(task, model)
     wall = time.perf_counter() - t0
-    opt, unopt = plan.verdict, plan.unoptimized.verdict
-    return {
-        "wall_s": wall,
-        "timings": dict(plan.timings),
-        "verdict": opt.status,
-        "feasible": opt.accepted,
-        "min_slack": opt.min_slack,
-        "binding": opt.binding,
-        "unoptimized_verdict": unopt.status,
-        "unoptimized_feasible": unopt.accepted,
-        "unoptimized_min_slack": unopt.min_slack,
-        "evaluations": plan.evaluations,
-        "stiffness_violation": plan.stiffness.max_violation,
-        "config_success": bool(plan.config.success),
-        "K_a_diag": np.diag(plan.stiffness.K_a).tolist(),
-    }
+    chk = plan.optimized.analysis.check
+    ev = getattr(plan, "evaluations", None) or {}
+    rounds = getattr(plan, "rounds", ())
+    runs.append({"wall_s": wall, "timings": dict(plan.timings), "feasible": bool(plan.feasible),
+                 "min_slack": chk.min_slack, "binding": chk.binding, "rounds": len(rounds),
+                 "config_evaluations": ev.get("config", plan.config.cobyla.evaluations),
+                 "stiffness_evaluations": ev.get("stiffness", plan.stiffness.evaluations)})
+reason = None
+if not runs[-1]["feasible"]:
+    try:  # the new code's sound bound, where it applies
+        from wrenchplan.bounds import tool_joint_bound
+        b = tool_joint_bound(model, task)
+        r = None if b is None else b.infeasibility()
+        reason = None if r is None else r.message
+    except ImportError:
+        pass
+print(json.dumps({"runs": runs, "reason": reason}))
+"""
+
+CLI = "import sys; sys.path.insert(0, sys.argv.pop(1)); from wrenchplan.cli.main import main; sys.exit(main())"
 
 
-def bench_task(path: Path, repeats: int) -> dict:
-    t0 = time.perf_counter()
-    task, model = load_task_and_model(path)
-    load_s = time.perf_counter() - t0
-    runs = []
-    for r in range(repeats):
-        run = one_run(task, model)
-        runs.append(run)
-        stages = ", ".join(f"{k} {run['timings'][k]:.2f}" for k in STAGES[:-1])
-        print(f"{task.name}: run {r + 1}/{repeats}: {run['wall_s']:.2f} s, "
-              f"{'feasible' if run['feasible'] else 'INFEASIBLE'}, min slack {run['min_slack']:.4g} ({stages})",
-              file=sys.stderr, flush=True)
-    stages = {}
-    for k in STAGES:
-        v = [r["timings"][k] for r in runs]
-        stages[k] = {"median_s": statistics.median(v), "min_s": min(v), "max_s": max(v)}
+def in_process(root: Path, task_path: Path, repeats: int) -> dict:
+    out = subprocess.run([sys.executable, "-c", WORKER, str(root), str(task_path), str(repeats)],
+                         capture_output=True, text=True, cwd=str(root))
+    if out.returncode != 0:
+        return {"error": out.stderr.strip().splitlines()[-1] if out.stderr.strip() else f"exit {out.returncode}"}
+    doc = json.loads(out.stdout.strip().splitlines()[-1])
+    runs = doc["runs"]
     wall = [r["wall_s"] for r in runs]
     first = runs[0]
-    deterministic = all(r["feasible"] == first["feasible"] and r["min_slack"] == first["min_slack"]
-                        and r["evaluations"] == first["evaluations"] for r in runs)
     return {
-        "task": task.name, "file": str(path.relative_to(ROOT)), "robot": model.spec.name,
-        "contact": task.contact.type, "vertices": int(len(task.wrench_set.vertices)),
-        "load_s": load_s, "repeats": repeats,
-        "stages": stages,
         "wall": {"median_s": statistics.median(wall), "min_s": min(wall), "max_s": max(wall)},
+        "stages": {k: statistics.median(r["timings"].get(k, 0.0) for r in runs) for k in STAGES},
         "feasible": first["feasible"], "min_slack": first["min_slack"], "binding": first["binding"],
-        "unoptimized_feasible": first["unoptimized_feasible"], "unoptimized_min_slack": first["unoptimized_min_slack"],
-        "evaluations": first["evaluations"], "stiffness_violation": first["stiffness_violation"],
-        "config_success": first["config_success"], "K_a_diag": first["K_a_diag"],
-        "deterministic": deterministic,
-        "under_1s": statistics.median(wall) < 1.0,
+        "rounds": first["rounds"], "config_evaluations": first["config_evaluations"],
+        "stiffness_evaluations": first["stiffness_evaluations"],
+        "reason": doc.get("reason"),
+        "deterministic": all(r["feasible"] == first["feasible"] and r["min_slack"] == first["min_slack"] for r in runs),
         "runs": runs,
     }
 
 
+def end_to_end(root: Path, task_path: Path, repeats: int) -> dict:
+    times, codes = [], []
+    for _ in range(repeats):
+        with tempfile.TemporaryDirectory() as tmp:
+            t0 = time.perf_counter()
+            out = subprocess.run([sys.executable, "-c", CLI, str(root), "-q", "solve", str(task_path), "--out",
+                                  str(Path(tmp) / "plan")], capture_output=True, text=True, cwd=str(root))
+            times.append(time.perf_counter() - t0)
+            codes.append(out.returncode)
+    return {"median_s": statistics.median(times), "min_s": min(times), "max_s": max(times), "exit_codes": codes}
+
+
+def _copy_for(root: Path, task_file: Path) -> Path:
+    """``task_file`` with its ``robot:`` resolved in ``root`` (written to a temporary file)."""
+    import yaml
+
+    doc = yaml.safe_load(task_file.read_text())
+    robot = (task_file.parent / doc["robot"]).resolve().relative_to(ROOT)
+    doc["robot"] = str(root / robot)
+    out = Path(tempfile.mkdtemp()) / task_file.name
+    out.write_text(yaml.safe_dump(doc))
+    return out
+
+
+def bench_task(name: str, old: Path, repeats: int, cli_repeats: int, old_repeats: int) -> dict:
+    row = {"task": name, "loadavg_before": os.getloadavg()}
+    for label, root, rep in (("old", old, old_repeats), ("new", ROOT, repeats)):
+        path = root / "tasks" / f"{name}.yaml"
+        if not path.is_file():  # a task the old tree lacks: this tree's file with the old tree's robot
+            path = _copy_for(root, ROOT / "tasks" / f"{name}.yaml")
+        row[label] = in_process(root, path, rep)
+        row[label]["cli"] = end_to_end(root, path, cli_repeats)
+        w = row[label].get("wall", {}).get("median_s", float("nan"))
+        print(f"{name} [{label}]: solve_task {w:.2f} s, wrenchplan solve {row[label]['cli']['median_s']:.2f} s, "
+              f"{row[label].get('feasible')} min slack {row[label].get('min_slack')}", file=sys.stderr, flush=True)
+    if "wall" in row["old"] and "wall" in row["new"]:
+        row["speedup_solve_task"] = row["old"]["wall"]["median_s"] / row["new"]["wall"]["median_s"]
+    row["speedup_cli"] = row["old"]["cli"]["median_s"] / row["new"]["cli"]["median_s"]
+    row["loadavg_after"] = os.getloadavg()
+    return row
+
+
+def _cell(side: dict) -> str:
+    if "error" in side:
+        return "error: " + side["error"][:60]
+    b = side["binding"]
+    verdict = "feasible" if side["feasible"] else "INFEASIBLE"
+    return (f"{side['wall']['median_s']:.2f} ({side['wall']['min_s']:.2f}-{side['wall']['max_s']:.2f}) | "
+            f"{side['cli']['median_s']:.2f} | {verdict}, {side['min_slack']:.3f} {b['unit']} ({b['constraint']}) | "
+            f"{side['rounds']} / {side['config_evaluations']} / {side['stiffness_evaluations']}")
+
+
 def summary_markdown(res: dict) -> str:
     lines = [
-        "### solve: time per reference task",
+        "### solve: today's code (311ddaa) and the new code, same run",
         "",
-        f"Median of {res['repeats']} runs of `solve_task` per task (min-max of the total in brackets), "
-        f"{res['cpus']} CPUs, load average {res['loadavg_start'][0]:.2f} at start, {res['loadavg_end'][0]:.2f} at end. "
-        "Thesis: 19-127 s per task. Goal: < 1 s.",
+        f"`solve_task` median of {res['repeats']} runs (new) / {res['old_repeats']} (old), min-max in brackets; "
+        f"`wrenchplan solve` end to end (fresh interpreter, meshes and solution.json written), median of "
+        f"{res['cli_repeats']}. {res['cpus']} CPUs shared with other jobs: load average "
+        f"{res['loadavg_start'][0]:.2f} at start, {res['loadavg_end'][0]:.2f} at end (times inflated; the ratios are "
+        "the same-run speed-up). Thesis (Tables 3.2/3.3): 19-127 s per task. Goal: < 1 s / < 1.5 s.",
         "",
-        "| task | contact | ik [s] | config [s] | stiffness [s] | check [s] | unoptimized [s] | total [s] | evaluations (config / stiffness / rounds) "
-        "| verdict | min slack | binding | unoptimized | < 1 s |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "| task | old solve_task [s] | old CLI [s] | old verdict, min slack | old rounds / config / stiffness evals "
+        "| new solve_task [s] | new CLI [s] | new verdict, min slack | new rounds / config / stiffness evals "
+        "| speed-up solve_task | speed-up CLI |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for t in res["tasks"]:
-        s = t["stages"]
-        e = t["evaluations"]
-        b = t["binding"]
-        lines.append(
-            f"| {t['task']} | {t['contact']} | {s['ik']['median_s']:.2f} | {s['config']['median_s']:.2f} | {s['stiffness']['median_s']:.2f} "
-            f"| {s['check']['median_s']:.3f} | {s['unoptimized']['median_s']:.2f} "
-            f"| {s['total']['median_s']:.2f} ({s['total']['min_s']:.2f}-{s['total']['max_s']:.2f}) "
-            f"| {e['config']} / {e['stiffness']} / {e['rounds']} | {'feasible' if t['feasible'] else 'INFEASIBLE'} "
-            f"| {t['min_slack']:.3f} {b['unit']} | {b['constraint']} (vertex {b['vertex']}) "
-            f"| {'feasible' if t['unoptimized_feasible'] else 'infeasible'} ({t['unoptimized_min_slack']:.3f}) | {'yes' if t['under_1s'] else 'no'} |"
-        )
+        su = t.get("speedup_solve_task")
+        lines.append(f"| {t['task']} | {_cell(t['old'])} | {_cell(t['new'])} | "
+                     f"{'-' if su is None else f'{su:.1f}x'} | {t['speedup_cli']:.1f}x |")
+    new = [t["new"]["wall"]["median_s"] for t in res["tasks"] if t["task"] in REFERENCE and "wall" in t["new"]]
+    if new:
+        lines += ["", f"New code, reference tasks: median solve_task {statistics.median(new):.2f} s "
+                      f"(max {max(new):.2f} s) at load {res['loadavg_end'][0]:.1f}."]
+    lines += ["", "Cost per evaluation (stage time / COBYLA evaluations, median run; the config stage's includes the "
+                  "projection, the capacity term and the stage set-up):", "",
+              "| task | old config [µs/eval] | new config [µs/eval] | old stiffness [µs/eval] | new stiffness [µs/eval] |",
+              "|---|---|---|---|---|"]
+    for t in res["tasks"]:
+        cells = []
+        for stage in ("config", "stiffness"):
+            for side in ("old", "new"):
+                d = t[side]
+                n = d.get(f"{stage}_evaluations") or 0
+                cells.append(f"{1e6 * d['stages'][stage] / n:.0f}" if n and "stages" in d else "-")
+        lines.append(f"| {t['task']} | {cells[0]} | {cells[1]} | {cells[2]} | {cells[3]} |")
+    for t in res["tasks"]:
+        if t["new"].get("reason"):
+            lines += ["", f"{t['task']} (new code): {t['new']['reason']}."]
     return "\n".join(lines)
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description="solve time per reference task")
-    ap.add_argument("--repeats", type=int, default=5)
-    ap.add_argument("--tasks", default="", help="comma list of task names (default: every tasks/*.yaml)")
+    ap = argparse.ArgumentParser(description="solve time per reference task, old and new code side by side")
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--old-repeats", type=int, default=1)
+    ap.add_argument("--cli-repeats", type=int, default=2)
+    ap.add_argument("--old", default="/work/baseline", help="checkout of today's code (commit 311ddaa)")
+    ap.add_argument("--tasks", default="", help="comma list (default: the six reference tasks and the impossible one)")
     ap.add_argument("--out", default=str(RESULTS / "solve.json"))
     args = ap.parse_args(argv)
-    if args.tasks:
-        paths = [ROOT / "tasks" / f"{n.strip()}.yaml" for n in args.tasks.split(",") if n.strip()]
-    else:
-        paths = sorted((ROOT / "tasks").glob("*.yaml"))
-    for p in paths:
-        if not p.is_file():
-            ap.error(f"no task file {p}")
-    res = {"provenance": provenance(), "benchmark": "solve", "python": platform.python_version(), "cpus": os.cpu_count(),
-           "repeats": args.repeats, "loadavg_start": os.getloadavg(), "tasks": []}
+    names = [n.strip() for n in args.tasks.split(",") if n.strip()] or list(REFERENCE) + [IMPOSSIBLE]
+    old = Path(args.old)
+    if not (old / "wrenchplan" / "solve.py").is_file():
+        ap.error(f"no old checkout at {old} (git worktree add {old} 311ddaa)")
+    old_head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=old, capture_output=True, text=True).stdout.strip()
+    res = {"provenance": provenance(), "old_commit": old_head, "benchmark": "solve", "python": platform.python_version(),
+           "cpus": os.cpu_count(), "repeats": args.repeats, "old_repeats": args.old_repeats,
+           "cli_repeats": args.cli_repeats, "loadavg_start": os.getloadavg(), "thesis_s": [19, 127], "tasks": []}
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    for p in paths:
-        res["tasks"].append(bench_task(p, args.repeats))
+    for name in names:
+        res["tasks"].append(bench_task(name, old, args.repeats, args.cli_repeats, args.old_repeats))
         res["loadavg_end"] = os.getloadavg()
         out.write_text(json.dumps(res, indent=1, default=float))
     return publish(out, summary_markdown(res))

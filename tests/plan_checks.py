@@ -13,9 +13,12 @@ import pinocchio as pin
 
 
 class IndependentModel:
-    def __init__(self, sol: dict) -> None:
+    def __init__(self, sol: dict, folder) -> None:
+        """``folder``: the results folder (``sol["urdf"]`` is relative to it)."""
+        from pathlib import Path
+
         self.sol = sol
-        self.model = pin.buildModelFromUrdf(sol["urdf"])
+        self.model = pin.buildModelFromUrdf(str(Path(folder) / sol["urdf"]))
         self.data = self.model.createData()
         m = self.model
         names = list(m.names)[1:]

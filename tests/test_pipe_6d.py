@@ -29,7 +29,7 @@ def test_pipe_grasp_solves_and_holds_on_the_bar(pipe):
     sol = json.loads((out / "solution.json").read_text())
     assert sol["contact"]["rows"] == 6 and sol["task_rows"] == 6
     assert len(sol["wrench_vertices"]) == 64
-    im = IndependentModel(sol)
+    im = IndependentModel(sol, out)
     q = np.array(sol["q"])
     p = im.position(q, im.fc_id)
     a, b = np.array([-0.6, -0.3, 1.45]), np.array([-0.6, 0.3, 1.45])

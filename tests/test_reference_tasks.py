@@ -52,7 +52,7 @@ def test_plan_survives_independent_checks(solutions, name):
     _, folder = solutions[name]
     sol = json.loads((folder / "solution.json").read_text())
     task = yaml.safe_load((ROOT / "tasks" / f"{name}.yaml").read_text())
-    im = IndependentModel(sol)
+    im = IndependentModel(sol, folder)
     q, tau_a, f_c = (np.array(sol[k], dtype=float) for k in ("q", "tau_a", "f_c"))
     K_a = np.array(sol["K_a"], dtype=float)
     f_e0 = np.array(sol["f_e_nominal"], dtype=float)
@@ -102,7 +102,7 @@ def test_unoptimized_state_is_reported_and_checked(solutions, name):
     _, folder = solutions[name]
     sol = json.loads((folder / "solution.json").read_text())
     un = sol["unoptimized"]
-    im = IndependentModel(sol)
+    im = IndependentModel(sol, folder)
     q, tau_a, f_c = (np.array(un[k], dtype=float) for k in ("q", "tau_a", "f_c"))
     resid = im.bracket(q, f_c, np.array(sol["f_e_nominal"], dtype=float))
     resid[im.act] -= tau_a
@@ -128,3 +128,15 @@ def test_report_builds_for_every_reference_task(solutions, name, tmp_path):
     html = (out / "report.html").read_text()
     assert "<script" not in html.lower() and 'src="data:image/png;base64,' in html
     assert ("FEASIBLE" in md.upper()) and f"{sol['binding']['slack']:.3f}" in md
+
+
+@pytest.mark.parametrize("name", TASKS)
+def test_reference_plan_is_collision_free_by_the_meshes(solutions, name):
+    """Issue 12: every shipped plan keeps the clearance margin by the collision meshes, and
+    so does its unoptimised comparison state's check report it."""
+    _, folder = solutions[name]
+    sol = json.loads((folder / "solution.json").read_text())
+    cl = sol["verdict"]["clearance"]
+    assert cl["ran"] and cl["collision_free"], cl
+    assert cl["min_distance"] >= sol["margins"]["clearance"] - 1e-9, cl
+    assert sol["unoptimized"]["verdict"]["clearance"]["ran"]

@@ -130,8 +130,7 @@ def test_ctrl_c_leaves_no_output(tmp_path, monkeypatch):
         (args[1] / "partial.txt").write_text("half")
         raise KeyboardInterrupt
 
-    monkeypatch.setattr("wrenchplan.cli.solve.write_plan", interrupted)
-    assert sf.write_plan is not interrupted
+    monkeypatch.setattr(sf, "write_plan", interrupted)  # the API's write_solution calls it inside the atomic folder
     out = tmp_path / "o"
     res = run("solve", TINY_TASK, "--out", out)
     assert res.exit_code == 130

@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Dict
 
 import numpy as np
 
+from .clearance import clearance_summary
 from .analysis import StateAnalysis, analyze_state, polytopes_of
 from .errors import InputError, NumericalError
 from .io.robot_file import read_robot_spec
@@ -66,8 +67,10 @@ def load_task_and_model(task_path: Path):
 
 
 def check_state(model: RobotModel, task: TaskSpec, state: State, with_contact: bool = True) -> PolytopeCheck:
-    """Analyse a state and compute its wrench polytopes."""
+    """Analyse a state, check its clearance by the collision meshes (issue 12) and compute
+    its wrench polytopes; the verdict joins the clearance."""
     analysis = analyze_state(model, task, state, with_contact)
+    analysis = replace(analysis, verdict=analysis.verdict.with_clearance(clearance_summary(model, task, state.q)))
     return PolytopeCheck(model, task, state, analysis, polytopes_of(model, task, state, analysis))
 
 

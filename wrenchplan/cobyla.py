@@ -56,19 +56,22 @@ def minimize_cobyla(
     max_evals: int = 1000,
     initial_step: Optional[np.ndarray] = None,
     progress: Optional[Callable[[int, float, float], None]] = None,
+    stall: Optional["Stall"] = None,
 ) -> CobylaResult:
     """Minimise ``cost(x)`` s.t. ``inequalities(x) <= 0``, ``equalities(x) = 0``, bounds.
 
     Constraint functions return vectors (``n_ineq``/``n_eq`` long); scale them so that a
     unit violation means the same everywhere. The returned point is the best one evaluated
     (feasible within the tolerances first, then lowest cost), not nlopt's last iterate.
+    ``stall`` (a :class:`Stall`) ends the run early, with status ``"stalled"``, once the
+    best point has stopped improving.
     """
     n = len(x0)
     if inequalities is not None:
         inequalities = _last_value_cache(inequalities)
     try:
         return _run(cost, x0, lower, upper, inequalities, equalities, n_ineq, n_eq, ineq_tol, eq_tol,
-                    xtol_rel, ftol_rel, max_evals, initial_step, progress, n)
+                    xtol_rel, ftol_rel, max_evals, initial_step, progress, n, stall)
     except (nlopt.ForcedStop, KeyboardInterrupt):
         raise
     except (nlopt.exception, ValueError, RuntimeError) as exc:  # bad arguments or an nlopt failure
@@ -76,7 +79,7 @@ def minimize_cobyla(
 
 
 def _run(cost, x0, lower, upper, inequalities, equalities, n_ineq, n_eq, ineq_tol, eq_tol,
-         xtol_rel, ftol_rel, max_evals, initial_step, progress, n) -> CobylaResult:
+         xtol_rel, ftol_rel, max_evals, initial_step, progress, n, stall=None) -> CobylaResult:
     if np.any(np.asarray(lower, dtype=float) > np.asarray(upper, dtype=float)):
         raise ValueError("lower bound above upper bound")
     if initial_step is not None and np.any(np.asarray(initial_step, dtype=float) <= 0):
@@ -86,6 +89,8 @@ def _run(cost, x0, lower, upper, inequalities, equalities, n_ineq, n_eq, ineq_to
     opt.set_upper_bounds(np.asarray(upper, dtype=float))
     evals = [0]
     best = {"x": np.array(x0, dtype=float), "cost": np.inf, "viol": np.inf}
+    history = []  # best (feasible?, cost or violation) after each evaluation
+    stalled = [False]
 
     def violation(x):
         """Largest violation; a NaN constraint value counts as infinitely violated."""
@@ -111,6 +116,12 @@ def _run(cost, x0, lower, upper, inequalities, equalities, n_ineq, n_eq, ineq_to
         track(x, c)
         if progress is not None and evals[0] % 200 == 0:
             progress(evals[0], best["cost"], best["viol"])
+        if stall is not None:
+            feasible = best["viol"] <= ineq_tol
+            history.append((feasible, best["cost"] if feasible else best["viol"]))
+            if stall.reached(history, best["x"]):
+                stalled[0] = True
+                opt.force_stop()
         return c
 
     if inequalities is not None and n_ineq:
@@ -134,9 +145,59 @@ def _run(cost, x0, lower, upper, inequalities, equalities, n_ineq, n_eq, ineq_to
         status = STATUS.get(opt.last_optimize_result(), str(opt.last_optimize_result()))
     except nlopt.RoundoffLimited:
         status = "roundoff limited"
+    except nlopt.ForcedStop:
+        if not stalled[0]:
+            raise
+        status = "stalled"
+    if stalled[0]:
+        status = "stalled"
     if evals[0] == 0:
         track(x_start, float(cost(x_start)))
     return CobylaResult(best["x"], best["cost"], best["viol"], evals[0], status)
+
+
+@dataclass(frozen=True)
+class Stall:
+    """Early stop of a COBYLA run (not in the thesis): after ``window`` evaluations in
+    which the best feasible cost improved by at most ``rtol * |best| + atol``, once
+    ``ready(best_x)`` holds (default: always; e.g. "every vertex fits there"); with
+    ``window_infeasible > 0`` also after that many evaluations in which the least
+    violation, no feasible point known, shrank by at most ``rtol`` of itself; with
+    ``window_unready > 0`` also when not ``ready`` after that many evaluations of stalled cost.
+    Only the stopping time changes: the evaluated points are those of the run without the
+    rule, so a stalled run is a prefix of the full one."""
+
+    window: int = 200
+    rtol: float = 1e-3
+    atol: float = 0.0
+    ready: Optional[Callable[[np.ndarray], bool]] = None
+    window_infeasible: int = 0
+    window_unready: int = 0
+
+    def reached(self, history, best_x: np.ndarray) -> bool:
+        """``history``: the best ``(feasible, cost or violation)`` after each evaluation."""
+        k = len(history)
+        f_now, v_now = history[-1]
+        if not f_now:
+            w = self.window_infeasible
+            if w <= 0 or k <= w:
+                return False
+            f_then, v_then = history[k - 1 - w]
+            return not f_then and np.isfinite(v_then) and v_then - v_now <= self.rtol * abs(v_now)
+        if k <= self.window:
+            return False
+        f_then, v_then = history[k - 1 - self.window]
+        if not f_then or not np.isfinite(v_then):
+            return False
+        if v_then - v_now > self.rtol * abs(v_now) + self.atol:
+            return False
+        if self.ready is None or bool(self.ready(best_x)):
+            return True
+        w = self.window_unready
+        if w <= 0 or k <= w:
+            return False
+        f_then, v_then = history[k - 1 - w]
+        return bool(f_then) and v_then - v_now <= self.rtol * abs(v_now) + self.atol
 
 
 def _last_value_cache(fun: Callable[[np.ndarray], np.ndarray]) -> Callable[[np.ndarray], np.ndarray]:

@@ -11,15 +11,22 @@ beyond the start with the equalities given to COBYLA at the same initial step.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Callable, Optional, Sequence
 
 import numpy as np
 
-from .cobyla import CobylaResult, minimize_cobyla
+from .cobyla import CobylaResult, Stall, minimize_cobyla
+from .clearance import collision_model
 from .config_problem import ConfigProblem, initial_contact_force
+from .config_terms import CAPACITY_BUFFER, CapacityPenalty
 from .model import RobotModel
 from .task_spec import TaskSpec
+
+#: early stop of (3.33): the best cost improved by < 0.1 % over the last 100 evaluations
+#: and, with a capacity penalty, every vertex fits at its gain at the best point; else over
+#: the last 600
+CONFIG_STALL = Stall(window=100, rtol=1e-3, window_unready=600)
 
 
 @dataclass(frozen=True)
@@ -103,6 +110,23 @@ class _Projection:
         return np.concatenate([self.problem.inequalities(zp), [residual - 1e-6]])
 
 
+def _penalty_free(problem: ConfigProblem, proj: "_Projection"):
+    """``z -> True`` when every vertex fits at the capacity penalties' gains at ``P(z)``
+    (:class:`~wrenchplan.config_terms.CapacityPenalty` slacks >= 0, their buffer not
+    required); remembered per ``z`` (the best point changes rarely)."""
+    capacity = [t for t in problem.terms if isinstance(t, CapacityPenalty)]
+    seen = {}
+
+    def ready(z: np.ndarray) -> bool:
+        key = np.asarray(z, dtype=float).tobytes()
+        if key not in seen:
+            ev = problem.evaluate(proj(z)[0])
+            seen[key] = all(np.max(t.inequalities(problem, ev)) <= CAPACITY_BUFFER for t in capacity)
+        return seen[key]
+
+    return ready
+
+
 def solve_configuration(
     model: RobotModel,
     task: TaskSpec,
@@ -110,22 +134,26 @@ def solve_configuration(
     terms: Sequence = (),
     progress: Optional[Callable[[int, float, float], None]] = None,
     f_c0: Optional[np.ndarray] = None,
+    stall: Optional[Stall] = CONFIG_STALL,
 ) -> ConfigResult:
     """Solve (3.33) from the configuration ``q0`` (and ``f_c0``, default: the least-squares
     balance of the flexible rows of (E) with the contact's preload).
 
-    ``terms`` are extra cost terms (:mod:`wrenchplan.config_terms`).
+    ``terms`` are extra cost terms (:mod:`wrenchplan.config_terms`); ``stall`` ends COBYLA
+    early once the best cost stalls (``None``: run to ``xtol_rel`` or the budget).
     """
-    problem = ConfigProblem(model, task, terms)
+    problem = ConfigProblem(model, task, terms, collision_model(model, task))
     z0 = problem.pack(q0, initial_contact_force(problem, q0) if f_c0 is None else f_c0)
     z0 = polish_equalities(problem, z0)
     lo, hi = problem.bounds()
     proj = _Projection(problem)
+    if stall is not None:
+        stall = replace(stall, ready=_penalty_free(problem, proj))
     step = np.concatenate([np.full(model.nv, 0.5), np.full(problem.n_c, 0.3)])
     res = minimize_cobyla(
         proj.cost, z0, lo, hi, inequalities=proj.inequalities, n_ineq=problem.n_ineq + 1,
         ineq_tol=1e-9, xtol_rel=task.solver.xtol_rel, ftol_rel=task.solver.ftol_rel,
-        max_evals=task.solver.max_evals_config, initial_step=step, progress=progress,
+        max_evals=task.solver.max_evals_config, initial_step=step, progress=progress, stall=stall,
     )
     z = polish_equalities(problem, proj(res.x)[0])
     ev = problem.evaluate(z)

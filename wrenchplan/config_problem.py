@@ -45,9 +45,10 @@ class ConfigProblem:
 
     residual_scale = 1.0
 
-    def __init__(self, model: RobotModel, task: TaskSpec, terms: Sequence = ()) -> None:
+    def __init__(self, model: RobotModel, task: TaskSpec, terms: Sequence = (), collision=None) -> None:
         self.model, self.task = model, task
         self.terms = tuple(terms)
+        self.collision = collision if collision is not None and collision.ran else None
         c = task.contact
         self.n_c = c.rows
         self.force_scale = c.force_scale
@@ -142,11 +143,16 @@ class ConfigProblem:
         return self.task.contact.config_inequalities(f_c, self.task.margins.contact)
 
     def inequalities(self, z: np.ndarray) -> np.ndarray:
-        """Torque limits (normalised), ``f_c in W_c``, surface bounds [m]: all ``<= 0``."""
+        """Torque limits (normalised), ``f_c in W_c``, surface bounds [m] and, with a collision
+        model, the clearance rows (one per body-pair kind, capsule distance minus
+        ``margins.clearance`` [m]; :meth:`~wrenchplan.collision.CollisionModel.clearance_rows`): all ``<= 0``."""
         ev = self.evaluate(z)
         m, mt = self.model, self.task.margins.torque
         torque = np.concatenate([(ev.tau_a - (m.tau_max - mt)) / self.tau_lim, ((m.tau_min + mt) - ev.tau_a) / self.tau_lim])
-        return np.concatenate([torque, self.contact_set_inequalities(ev.f_c), self.surface_inequalities(ev.contact_point)])
+        rows = [torque, self.contact_set_inequalities(ev.f_c), self.surface_inequalities(ev.contact_point)]
+        if self.collision is not None:
+            rows.append(-self.collision.clearance_rows(ev.q, self.task.margins.clearance))
+        return np.concatenate(rows)
 
     def equality_jacobian(self, z: np.ndarray) -> np.ndarray:
         """Analytic Jacobian of :meth:`equalities` (for the Gauss-Newton polish)."""

@@ -20,8 +20,7 @@ import numpy as np
 
 from .analysis import linearize
 from .errors import NumericalError
-from .feasibility import check_response
-from .response import VertexResponse
+from .feasibility import vertex_slacks
 
 # required scaled slack of the capacity penalty (the same buffer as the stiffness stage's)
 CAPACITY_BUFFER = 1e-3
@@ -54,10 +53,10 @@ class CapacityPenalty:
             _, mp = linearize(m, ev.q, ev.f_c, problem.f_e, self.K_a, t.task_rows, t.contact.rows, check=False)
         except NumericalError:
             return np.full(len(t.wrench_set.vertices) * n_cols, 10.0)
-        chk = check_response(t.wrench_set.vertices, VertexResponse.from_maps(mp, problem.f_e, ev.tau_a, ev.f_c),
-                             problem.box, t.margins, t.contact)
+        slacks = vertex_slacks(t.wrench_set.vertices - problem.f_e, ev.tau_a, mp.B_tau, ev.f_c, mp.B_c,
+                               problem.box, t.margins, t.contact)
         scales = np.concatenate([np.repeat(problem.tau_lim, 2), np.full(n_cols - 2 * m.n_a, problem.force_scale)])
-        return CAPACITY_BUFFER - (chk.slacks / scales).ravel()
+        return CAPACITY_BUFFER - (slacks / scales).ravel()
 
     def value(self, problem, ev) -> float:
         return self.weight * np.sum(np.maximum(self.inequalities(problem, ev), 0.0) ** 2)

@@ -101,24 +101,37 @@ def check_response(
     bound (3.25). ``contact`` is used when the response has a contact part.
     """
     V = np.atleast_2d(np.asarray(vertices, dtype=float))
-    tau = response.tau_a(V)
-    eps = margins.wrench_ball
-    g_tau = eps * np.linalg.norm(response.B_tau, axis=1)
-    upper = box.tau_max - margins.torque - tau - g_tau
-    lower = tau - (box.tau_min + margins.torque) - g_tau
-    n_a = len(response.tau_a0)
-    slacks = np.empty((len(V), 2 * n_a))
-    slacks[:, 0::2], slacks[:, 1::2] = upper, lower
+    use_c = contact is not None and response.with_contact
+    slacks = vertex_slacks(V - response.f_e0, response.tau_a0, response.B_tau, response.f_c0 if use_c else None,
+                           response.B_c, box, margins, contact if use_c else None)
     names, units, kinds = _torque_columns(box.names, box.units)
     f_c = None
-    if contact is not None and response.with_contact:
+    if use_c:
         f_c = response.f_c(V)
-        cs = contact.slacks(f_c, margins.contact) - eps * contact.slack_gradient_norms(response.B_c)
-        slacks = np.hstack([slacks, cs])
         names = names + tuple(contact.names())
         units = units + tuple(contact.units())
-        kinds = kinds + ("contact",) * cs.shape[1]
-    return FeasibilityCheck(V, tau, f_c, slacks, names, units, kinds)
+        kinds = kinds + ("contact",) * (slacks.shape[1] - len(kinds))
+    return FeasibilityCheck(V, response.tau_a(V), f_c, slacks, names, units, kinds)
+
+
+def vertex_slacks(dF: np.ndarray, tau_a0: np.ndarray, B_tau: np.ndarray, f_c0, B_c, box: TorqueBox,
+                  margins, contact) -> np.ndarray:
+    """The slacks of :func:`~wrenchplan.feasibility.check_response` (3.22/3.25), ``(N, m)``, the
+    same numbers without its bookkeeping (names, read-only copies): ``dF`` are the vertices
+    minus ``f_e*``; ``contact``/``f_c0`` ``None`` for no contact."""
+    eps = margins.wrench_ball
+    tau = tau_a0 + dF @ B_tau.T
+    g_tau = eps * np.linalg.norm(B_tau, axis=1)
+    n_a = len(tau_a0)
+    n_cs = 0 if contact is None or f_c0 is None else len(contact.names())
+    out = np.empty((len(dF), 2 * n_a + n_cs))
+    out[:, 0:2 * n_a:2] = box.tau_max - margins.torque - tau - g_tau
+    out[:, 1:2 * n_a:2] = tau - (box.tau_min + margins.torque) - g_tau
+    if n_cs:
+        f_c = f_c0 + dF @ B_c.T
+        out[:, 2 * n_a:] = contact.slacks(f_c, margins.contact) - eps * contact.slack_gradient_norms(B_c)
+    return out
+
 
 
 def check_vertices(vertices, nominal, tau_a0, B_tau, tau_min, tau_max, joint_names, margins=Margins(),

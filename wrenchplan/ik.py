@@ -10,6 +10,13 @@ the base held by ``K_f`` (a posture spring is optional, off by default). The pas
 
 ``K = sum_i J_i^T K_i J_i + S_f K_f S_f^T (+ k_p I)`` and ``f`` the spring forces at ``q_k``.
 At rest the system minimises ``sum_i |e_i|^2_{K_i}/2 + q_f^T K_f q_f/2``: the cost of (3.38) with ``w = K_i/2``. No gravity acts in this simulation.
+
+Optional repulsion (issue 12, off by default): with ``collision`` (a
+:class:`~wrenchplan.collision.CollisionModel`) the potential
+``U = k_r/2 sum (d0 - d)_+^2`` over the checked pairs (``d`` the capsule signed distance,
+``d0 = clearance``, tool contacts ``-depth``) adds ``f_r = -dU/dq`` to ``f`` and its
+Gauss-Newton stiffness ``k_r sum J_d^T J_d`` to ``K``, pushing the bodies apart; the
+redundancy lets the arms move away without leaving the targets.
 """
 
 from __future__ import annotations
@@ -53,6 +60,8 @@ class IKResult:
         errors: position (and rotation) error norm of each target, by name [m] / [rad].
         iterations: integration steps taken.
         speed: final joint-speed norm [rad/s].
+        clearance_margin: with repulsion, ``min`` of the collision model's clearance rows at
+            ``q`` (>= 0: clear by the capsules with the requested clearance) [m]; else ``None``.
     """
 
     q: np.ndarray
@@ -60,6 +69,7 @@ class IKResult:
     errors: dict
     iterations: int
     speed: float
+    clearance_margin: Optional[float] = None
 
     @property
     def residual(self) -> float:
@@ -79,6 +89,9 @@ def solve_pmi_ik(
     max_steps: int = 4000,
     limit_margin: float = 0.02,
     on_step: Optional[Callable[[int, float], None]] = None,
+    collision=None,
+    clearance: float = 0.02,
+    repulsion_gain: float = 2.0e4,
 ) -> IKResult:
     """Simulate until at rest; return the configuration, its errors and a success flag.
 
@@ -90,6 +103,10 @@ def solve_pmi_ik(
         zeta: damping as a multiple of the metric: ``D = zeta * (M + I)``, [1/s].
         tol: target error at which the run succeeds [m].
         limit_margin: the joint-limit box is shrunk by this much [rad].
+        collision: a collision model with ``repulsion_terms(q, clearance, gain)`` and
+            ``clearance_rows(q, clearance)``; ``None`` (default): no repulsion.
+        clearance: distance below which bodies repel [m].
+        repulsion_gain: ``k_r`` [N/m] (the target springs are ``k_spring``).
     """
     m, d = model.model, model.data
     nv = model.nv
@@ -120,6 +137,10 @@ def solve_pmi_ik(
                 K += k_rot * J[3:].T @ J[3:]
                 f += k_rot * J[3:].T @ er
                 errors[t.name + " rotation"] = float(np.linalg.norm(er))
+        if collision is not None:
+            f_r, K_r = collision.repulsion_terms(q, clearance, repulsion_gain)
+            f += f_r
+            K += K_r
         D = zeta * (M + np.eye(nv))
         A = 2.0 * M / h + D + 0.5 * h * K
         v_hat = np.linalg.solve(A, 2.0 * M @ v / h + f)
@@ -133,7 +154,14 @@ def solve_pmi_ik(
         if on_step is not None and step % 200 == 0:
             on_step(step, max(errors.values()))
         if max(errors.values()) < tol and speed < 1e-3:
-            return IKResult(q, True, errors, step, speed)
+            return IKResult(q, True, errors, step, speed, _margin(collision, q, clearance))
         if speed < 1e-7 and step > 50:
             break  # at rest away from the targets: stuck on a limit or out of reach
-    return IKResult(q, bool(max(errors.values()) < tol), errors, step, speed)
+    return IKResult(q, bool(max(errors.values()) < tol), errors, step, speed, _margin(collision, q, clearance))
+
+
+def _margin(collision, q: np.ndarray, clearance: float) -> Optional[float]:
+    if collision is None:
+        return None
+    rows = collision.clearance_rows(q, clearance)
+    return float(rows.min()) if rows.size else None

@@ -8,6 +8,11 @@ fits, a restoration round re-solves (3.33) with a :class:`~wrenchplan.config_ter
 on the vertices that do not fit at the best ``K_a`` so far, then (3.34): round 1 starts from
 the best configuration, later rounds from the IK solutions of the next seeds. The best
 round is kept (deterministic).
+
+Before round 0 the tool-joint bound (:mod:`wrenchplan.bounds`) is tried: when it proves
+that no configuration and no ``K_a`` can work, the rounds are skipped and the IK state is
+returned with the reason. Without a plan after the rounds, the reason is the best round's
+binding slack at its best ``K_a`` (:attr:`StagesResult.infeasibility`).
 """
 
 from __future__ import annotations
@@ -15,14 +20,20 @@ from __future__ import annotations
 import logging
 import time
 from dataclasses import dataclass
-from typing import Iterator
+from typing import Iterator, Optional
 
-from .config_opt import ConfigResult, solve_configuration
-from .config_terms import CapacityPenalty
+import numpy as np
+
+from .bounds import Infeasibility, tool_joint_bound
+from .cobyla import CobylaResult
+from .config_opt import ConfigResult, polish_equalities, solve_configuration
+from .config_problem import ConfigProblem, initial_contact_force
+from .config_terms import CAPACITY_BUFFER, CapacityPenalty
 from .ik import IKResult
 from .model import RobotModel
 from .progress import progress
-from .stiffness_opt import StiffnessResult, default_K_a, solve_stiffness
+from .errors import NumericalError
+from .stiffness_opt import FEASIBLE_TOL, StiffnessProblem, StiffnessResult, default_K_a, solve_stiffness
 from .task_spec import TaskSpec
 
 log = logging.getLogger("wrenchplan")
@@ -30,11 +41,13 @@ log = logging.getLogger("wrenchplan")
 
 @dataclass(frozen=True)
 class StagesResult:
-    """The best round: its configuration (3.33) and stiffness (3.34), and every round's record."""
+    """The best round: its configuration (3.33) and stiffness (3.34), every round's record,
+    and, when there is no plan, why (``None`` when the stages found one)."""
 
     config: ConfigResult
     stiffness: StiffnessResult
     rounds: tuple
+    infeasibility: Optional[Infeasibility] = None
 
 
 def _log_evaluations(stage: str):
@@ -52,13 +65,23 @@ def optimize_with_restoration(model: RobotModel, task: TaskSpec, ik: IKResult, m
                               timings: dict) -> StagesResult:
     """(3.33) then (3.34), with up to ``solver.restoration_rounds`` restoration rounds;
     ``timings`` (``ik``, ``config``, ``stiffness`` [s]) is updated in place."""
+    t0 = time.perf_counter()
+    bound = tool_joint_bound(model, task)
+    reason = None if bound is None else bound.infeasibility()
+    if reason is not None:
+        progress("infeasible by the tool-joint bound: %s", reason.message)
+        stages = _bound_only(model, task, ik, reason)
+        timings["config"] += time.perf_counter() - t0
+        return stages
     best = None
     rounds = []
+    from_best, stuck = False, False
     for rnd in range(1 + task.solver.restoration_rounds):
         if rnd == 0:
             cap0 = (CapacityPenalty(default_K_a(model)),) if task.solver.capacity_in_round0 else ()
             q_start, f_start, terms = ik.q, None, cap0
-        elif rnd == 1:
+        elif not from_best and not stuck:
+            from_best = True
             q_start, f_start, terms = best[0].q, best[0].f_c, (CapacityPenalty(best[1].K_a),)
         else:
             t0 = time.perf_counter()
@@ -84,4 +107,69 @@ def optimize_with_restoration(model: RobotModel, task: TaskSpec, ik: IKResult, m
             best = (config, stiff)
         if config.success and stiff.success:
             break
-    return StagesResult(best[0], best[1], tuple(rounds))
+        stuck = _stuck(model, task, config, terms)
+        rounds[-1]["config_stuck"] = stuck
+    config, stiff = best
+    reason = None if config.success and stiff.success else _search_reason(model, task, config, stiff)
+    return StagesResult(config, stiff, tuple(rounds), reason)
+
+
+def _stuck(model: RobotModel, task: TaskSpec, config: ConfigResult, terms) -> bool:
+    """Whether (3.33) ended with vertices that do not fit at its own penalty's ``K_a``: a
+    local minimum of the penalty, which a restart from the same configuration repeats (the
+    next round then starts from the next IK seed instead)."""
+    capacity = [t for t in terms if isinstance(t, CapacityPenalty)]
+    if not capacity:
+        return False
+    problem = ConfigProblem(model, task, terms)
+    ev = problem.evaluate(problem.pack(config.q, config.f_c))
+    return any(float(np.max(t.inequalities(problem, ev))) > CAPACITY_BUFFER for t in capacity)
+
+
+def _skipped(x: np.ndarray, cost: float, violation: float) -> CobylaResult:
+    return CobylaResult(np.asarray(x), float(cost), float(violation), 0, "skipped: infeasible by the tool-joint bound")
+
+
+def _bound_only(model: RobotModel, task: TaskSpec, ik: IKResult, reason: Infeasibility) -> StagesResult:
+    """The IK state on the equality manifold with the default gain: no optimisation runs."""
+    problem = ConfigProblem(model, task)
+    z = polish_equalities(problem, problem.pack(ik.q, initial_contact_force(problem, ik.q)))
+    ev = problem.evaluate(z)
+    eq = float(np.abs(problem.equalities(z)).max())
+    ineq = float(np.max(problem.inequalities(z), initial=-np.inf))
+    cost = problem.cost(z)
+    config = ConfigResult(ev.q, ev.f_c, ev.tau_a, _skipped(z, cost, max(ineq, 0.0)), eq, ineq, cost)
+    K_a = default_K_a(model)
+    violation = np.inf
+    try:
+        sp = StiffnessProblem(model, task, ev.q, ev.tau_a, ev.f_c, task.solver.K_a_full)
+        x = sp.default_x()
+        violation = max(float(np.max(sp.inequalities(x))), 0.0)
+        cost_k = sp.cost(x)
+    except NumericalError:
+        x, cost_k = np.diag(K_a), np.inf
+    stiff = StiffnessResult(K_a, _skipped(x, cost_k, violation), violation, 0)
+    rounds = ({"round": 0, "config_evaluations": 0, "stiffness_evaluations": 0, "config_valid": config.success,
+               "stiffness_violation": violation, "skipped": reason.kind},)
+    return StagesResult(config, stiff, rounds, reason)
+
+
+def _search_reason(model: RobotModel, task: TaskSpec, config: ConfigResult, stiff: StiffnessResult) -> Infeasibility:
+    """The best round's binding (vertex, constraint) at its best ``K_a`` (not a proof)."""
+    if not config.success:
+        return Infeasibility("search", f"no configuration meets the pose, contact and nominal torque limits "
+                             f"(equality residual {config.equality_residual:.3g}, inequality {config.inequality_violation:.3g})",
+                             None, None, -float(max(config.inequality_violation, config.equality_residual)), "")
+    try:
+        sp = StiffnessProblem(model, task, config.q, config.tau_a, config.f_c, task.solver.K_a_full)
+        _, chk = sp.check(sp.x_of(stiff.K_a))
+    except NumericalError as exc:
+        return Infeasibility("search", f"the best state's stiffness is singular: {exc}", None, None, -np.inf, "")
+    b = chk.binding
+    if b["slack"] >= 0:
+        msg = (f"every vertex fits at the best K_a (min slack {b['slack']:.3g} {b['unit']}), but the stiffness "
+               f"constraints (deflection, stability margin) stay violated by {stiff.max_violation:.3g} (scaled)")
+    else:
+        msg = (f"no K_a found: at the best configuration and K_a, {b['constraint']} at vertex {b['vertex']} "
+               f"has slack {b['slack']:.3g} {b['unit']} (scaled violation {stiff.max_violation:.3g} > {FEASIBLE_TOL:g})")
+    return Infeasibility("search", msg, b["constraint"], b["vertex"], float(b["slack"]), b["unit"])

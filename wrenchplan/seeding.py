@@ -11,6 +11,7 @@ from typing import Iterator, Optional
 
 import numpy as np
 
+from .clearance import collision_model
 from .errors import UnreachableError
 from .ik import IKResult, IKTarget, solve_pmi_ik
 from .model import RobotModel
@@ -54,9 +55,12 @@ def ik_solutions(model: RobotModel, task: TaskSpec, warm_start: Optional[np.ndar
     """PMI IK (3.38) from the deterministic seeds, yielding every run that converges; raise
     :class:`UnreachableError` when none does (the best error names the target)."""
     targets = ik_targets(model, task)
+    cm = collision_model(model, task)
+    cm = cm if cm is not None and cm.ran else None  # bodies pushed apart in the PMI dynamics (issue 12)
     best, found = None, False
     for k, q0 in enumerate(ik_seeds(model, task.solver.ik_seeds, task.solver.seed, warm_start)):
-        res = solve_pmi_ik(model, targets, q0, tol=task.solver.pose_tol * 0.1, max_steps=task.solver.ik_max_steps)
+        res = solve_pmi_ik(model, targets, q0, tol=task.solver.pose_tol * 0.1, max_steps=task.solver.ik_max_steps,
+                           collision=cm, clearance=task.margins.clearance)
         log.info("ik: seed %d: %s after %d steps, errors %s", k, "converged" if res.success else "not converged",
                  res.iterations, ", ".join(f"{n} {e:.2e}" for n, e in res.errors.items()))
         if best is None or res.residual < best.residual:

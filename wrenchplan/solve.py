@@ -15,6 +15,7 @@ from typing import Optional
 
 import numpy as np
 
+from .bounds import Infeasibility
 from .check import PolytopeCheck, check_state, load_task_and_model
 from .config_opt import ConfigResult
 from .errors import InputError
@@ -43,6 +44,8 @@ class Plan:
         optimized: the check of ``(q*, tau_a*, f_c*, K_a*)``.
         unoptimized: the check of the unoptimised state.
         timings: wall time per stage [s].
+        rounds: the record of every optimisation round.
+        infeasibility: why there is no plan (a sound bound, or the best search result), or ``None``.
     """
 
     task: TaskSpec
@@ -54,6 +57,7 @@ class Plan:
     unoptimized: PolytopeCheck
     timings: dict
     rounds: tuple = ()
+    infeasibility: Optional[Infeasibility] = None
 
     @property
     def verdict(self):
@@ -97,7 +101,7 @@ def solve_task(task: TaskSpec, model: RobotModel, warm_start: Optional[np.ndarra
     unopt = check_state(model, task, unoptimized_state(model, task, ik.q))
     timings["unoptimized"] = time.perf_counter() - t0
     timings["total"] = sum(timings.values())
-    return Plan(task, model, ik, config, stiff, optimized, unopt, timings, stages.rounds)
+    return Plan(task, model, ik, config, stiff, optimized, unopt, timings, stages.rounds, stages.infeasibility)
 
 
 def solve_file(task_path: Path) -> Plan:

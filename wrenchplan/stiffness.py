@@ -90,25 +90,28 @@ def compute_stiffness_maps(
         check: test condition numbers (off inside optimisers: only exact singularity raises).
     """
     n = Kbar.shape[0]
-    Kinv = _solve(Kbar, np.eye(n), "Kbar", check)
-    Sa = np.zeros((n, len(act_idx)))
-    Sa[act_idx, np.arange(len(act_idx))] = 1.0
+    eye = np.eye(n)
+    Kinv = _solve(Kbar, eye, "Kbar", check)
     if J_c is None:
-        N_c = np.eye(n)
+        N_c = eye
         G = None
+        KN = Kinv
     else:
-        Mc = J_c @ Kinv @ J_c.T
-        G = _solve(Mc, J_c @ Kinv, "J_c Kbar^-1 J_c^T", check)  # (n_c, n)
-        N_c = np.eye(n) - J_c.T @ G
-    KN = Kinv @ N_c
-    Lam = J_e @ KN @ J_e.T
-    K_e = _solve(Lam, np.eye(Lam.shape[0]), "J_e Kbar^-1 N_c J_e^T (task compliance)", check)
-    S = J_e @ KN @ Sa
-    D = np.diag(tau_lim)
-    SDS = S @ D @ S.T
-    S_pinv = D @ S.T @ _solve(SDS, np.eye(SDS.shape[0]), "S D S^T (actuation cannot reach every task direction)", check)
-    drive = Sa @ S_pinv @ Lam - J_e.T  # (n, n_e): S_a tau' - J_e^T df_e per unit df_e
+        JcK = J_c @ Kinv
+        G = _solve(JcK @ J_c.T, JcK, "J_c Kbar^-1 J_c^T", check)  # (n_c, n)
+        N_c = eye - J_c.T @ G
+        KN = Kinv @ N_c
+    JeKN = J_e @ KN
+    Lam = JeKN @ J_e.T
+    n_e = Lam.shape[0]
+    K_e = _solve(Lam, np.eye(n_e), "J_e Kbar^-1 N_c J_e^T (task compliance)", check)
+    S = JeKN[:, act_idx]  # J_e Kbar^-1 N_c S_a
+    SD = S * tau_lim  # S D, D = diag(tau_lim)
+    S_pinv = SD.T @ _solve(SD @ S.T, np.eye(n_e), "S D S^T (actuation cannot reach every task direction)", check)
+    SL = S_pinv @ Lam
+    drive = -J_e.T  # (n, n_e): S_a tau' - J_e^T df_e per unit df_e
+    drive[act_idx] += SL
     B_q = KN @ drive
-    B_tau = -K_a @ B_q[act_idx] + S_pinv @ Lam
+    B_tau = SL - K_a @ B_q[act_idx]
     B_c = None if G is None else G @ drive
     return StiffnessMaps(Kbar, N_c, Lam, K_e, S, S_pinv, B_q, B_tau, B_c)

@@ -12,9 +12,9 @@ from typing import Callable, Optional
 
 import numpy as np
 
-from .cobyla import CobylaResult, minimize_cobyla
+from .cobyla import CobylaResult, Stall, minimize_cobyla
 from .errors import NumericalError
-from .feasibility import check_response
+from .feasibility import check_response, vertex_slacks
 from .model import RobotModel
 from .response import TorqueBox, VertexResponse
 from .stiffness import compute_stiffness_maps, effective_stiffness
@@ -26,6 +26,9 @@ from .task_spec import TaskSpec
 BUFFER = 1e-3
 # constraint tolerance of minimize_cobyla: a point within it counts as feasible (BUFFER >> it)
 FEASIBLE_TOL = 1e-8
+#: early stop of (3.34): the best normalised cost improved by < 0.5 % over 150 evaluations,
+#: or, with no fitting K_a yet, the least violation by < 0.5 % over 300
+STIFFNESS_STALL = Stall(window=150, rtol=5e-3, window_infeasible=300)
 
 
 @dataclass(frozen=True)
@@ -142,13 +145,15 @@ class StiffnessProblem:
         thesis's; the per-vertex aggregation keeps COBYLA's bookkeeping small (it grows with
         the number of constraints) while every vertex keeps a row of its own."""
         try:
-            mp, chk = self.check(x)
+            _, mp = self.maps(x)
         except NumericalError:
             return np.full(getattr(self, "n_ineq", 1), 1e3)
+        t, d = self.task, self.data
+        slacks = vertex_slacks(self.dF, d.tau_a0, mp.B_tau, d.f_c0, mp.B_c, self.box, t.margins, t.contact)
         if self._scales is None:
             n_a = self.model.n_a
-            self._scales = np.concatenate([np.repeat(self.scale, 2), np.full(chk.slacks.shape[1] - 2 * n_a, self.force_scale)])
-        s = BUFFER - chk.slacks / self._scales
+            self._scales = np.concatenate([np.repeat(self.scale, 2), np.full(slacks.shape[1] - 2 * n_a, self.force_scale)])
+        s = BUFFER - slacks / self._scales
         dq = self.dF @ mp.B_q.T
         defl = (np.abs(dq) - self.max_deflection) / self.max_deflection
         per_vertex = np.maximum(s.max(axis=1), defl.max(axis=1))
@@ -210,7 +215,7 @@ def solve_stiffness(
         res = minimize_cobyla(
             prob.cost, x0, lo, hi, inequalities=prob.inequalities, n_ineq=prob.n_ineq,
             xtol_rel=task.solver.xtol_rel, ftol_rel=task.solver.ftol_rel, max_evals=task.solver.max_evals_stiffness,
-            initial_step=0.2 * (hi - lo), progress=progress,
+            initial_step=0.2 * (hi - lo), progress=progress, stall=STIFFNESS_STALL,
         )
         total += res.evaluations
         if best is None or (res.max_violation, res.cost) < (best.max_violation, best.cost):

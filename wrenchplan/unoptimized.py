@@ -12,6 +12,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from .cobyla import Stall
 from .config_opt import solve_configuration
 from .config_terms import PostureTerm
 from .model import RobotModel
@@ -19,9 +20,13 @@ from .state import State
 from .stiffness_opt import default_K_a
 from .task_spec import TaskSpec
 
+#: the nearest valid configuration need not be polished to 0.1 %: stop after 100
+#: evaluations with < 1 % or < 2e-4 rad^2 progress (not in the thesis)
+POSTURE_STALL = Stall(window=100, rtol=1e-2, atol=2e-4)
+
 
 def unoptimized_state(model: RobotModel, task: TaskSpec, q_ik: np.ndarray) -> State:
     """The state the robot would take without the optimisations of Algorithm 1."""
     plain = replace(task, solver=replace(task.solver, w_tau=0.0, w_fc=0.0, w_geo=0.0))
-    ref = solve_configuration(model, plain, q_ik, (PostureTerm(np.array(q_ik)),))
+    ref = solve_configuration(model, plain, q_ik, (PostureTerm(np.array(q_ik)),), stall=POSTURE_STALL)
     return State(ref.q, ref.tau_a, ref.f_c, default_K_a(model))

@@ -48,6 +48,9 @@ def check_table(summary: dict) -> str:
 def plan_table(record: dict, out_dir) -> str:
     """Summary of a solve: verdict, margins, stage times, optimised vs. unoptimised."""
     lines = [f"task {record['task_name']} on {record['robot']} ({record['contact']['type']} contact) -> {out_dir}"]
+    why = record.get("infeasibility")
+    if why:
+        lines.append(f"reason ({why['kind']}): {why['message']}")
     for label, r in (("optimized", record), ("unoptimized", record["unoptimized"])):
         b = r["binding"]
         lines.append(f"{label:<12} {r['verdict']['status'].upper():<11} min slack {b['slack']:9.3f} {b['unit']:<4}"

@@ -151,7 +151,7 @@ class CollisionModel:
         except (ValueError, RuntimeError, OSError) as exc:
             geoms, reason = [], f"the collision geometry cannot be loaded: {exc}"
         if not geoms and not reason:
-            reason = f"the URDF {robot.spec.urdf.name} has no <collision> geometry"
+            reason = f"the URDF of {robot.spec.name} has no <collision> geometry"
         if reason:
             warnings.warn(f"{robot.spec.name}: {reason}; the clearance check cannot run", stacklevel=2)
         disabled_pairs = tuple(disabled_pairs)

@@ -83,6 +83,7 @@ def plan_record(plan, final_folder: Path) -> dict:
                                 "inequality_violation": plan.config.inequality_violation},
         "stiffness_optimization": {"status": plan.stiffness.cobyla.status, "max_violation": plan.stiffness.max_violation},
         "rounds": list(plan.rounds),
+        "infeasibility": None if plan.infeasibility is None else plan.infeasibility.as_dict(),
     }
     record.update(opt)
     record["unoptimized"] = unopt

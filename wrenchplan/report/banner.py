@@ -177,6 +177,8 @@ def verdict_banner(verdict, verification: Optional[Mapping], units: Mapping, cha
     lines = [f"linear check: min slack {slack_text(verdict.min_slack, b.get('unit', ''))}, binding {b.get('constraint')} "
              f"at vertex {b.get('vertex')} ({b.get('kind')})" + (f"; per kind: {per_kind}" if per_kind else "")]
     lines += [f"reason: {r}" for r in verdict.reasons]
+    lines += [clearance_text(verdict.clearance)] if verdict.clearance is not None else []
+    lines += [f"note: {n}" for n in verdict.notes if "clearance" not in n]
     ver_rows = verification_rows(verdict, verification, units, unit_of)
     if ver_rows:
         shown = dict((k, v) for k, v in ver_rows if k != "problem")
@@ -194,6 +196,20 @@ def verdict_banner(verdict, verification: Optional[Mapping], units: Mapping, cha
         lines.append(f"unoptimized comparison state: {unoptimized.status.upper()}, min slack "
                      f"{slack_text(unoptimized.min_slack, unoptimized.binding.get('unit', ''))}")
     return Banner(verdict.status, verdict.accepted, HEADLINES.get(verdict.status, verdict.status), lines)
+
+
+def clearance_text(cl: Mapping) -> str:
+    """One line on the collision check (issue 12): closest pair and distance, or why it did not run."""
+    if not cl.get("ran"):
+        return f"clearance: NOT CHECKED ({cl.get('reason', 'no collision model')})"
+    if cl.get("collisions"):
+        c = min(cl["collisions"], key=lambda c: c["distance"])
+        return (f"clearance: COLLISION {c['pair'][0]} / {c['pair'][1]} ({c['kind']}) {1e3 * c['distance']:.1f} mm, "
+                f"{len(cl['collisions'])} pair(s)")
+    d = cl.get("min_distance")
+    pair = cl.get("pair") or ["", ""]
+    return (f"clearance: min distance {1e3 * d:.1f} mm between {pair[0]} and {pair[1]} ({cl.get('kind')}), "
+            f"required {1e3 * cl.get('required', 0.0):.0f} mm (collision meshes)") if d is not None else "clearance: no pairs"
 
 
 def constraint_units(record: Optional[Mapping]) -> dict:

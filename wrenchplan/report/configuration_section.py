@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..contact_set import tangent_basis
+from ..contacts.base import tangent_basis
 from ..palette import rgba01
 from . import Heading, Paragraph, fmt_vec
 from ..io.robot_geometry import RobotGeometry
@@ -17,8 +17,9 @@ ARROW_LENGTH = 0.3  # [m] drawn for the largest nominal force of all states show
 def scene_surfaces(task, contact_point) -> list:
     """The support surface (its bounds, or 0.6 m around the contact point) and the task wall.
 
-    Task files give no task wall: it is drawn through ``xi_e^d`` facing the mean desired
-    force (the tool pushes on it), or facing the support surface when that mean is zero.
+    The task wall is the task file's ``task.surface`` when it has one (0.6 m around the task
+    point); otherwise it is drawn through ``xi_e^d`` facing the mean desired force (the tool
+    pushes on it), or facing the support surface when that mean is zero, and labelled so.
     """
     s = task.surface
     cp = np.asarray(contact_point, float)
@@ -32,12 +33,18 @@ def scene_surfaces(task, contact_point) -> list:
                     "colour": (0.55, 0.45, 0.3, 0.3), "label": "support surface X_c"})
     else:
         out.append({"segment": np.vstack([s.point, s.end]), "colour": (0.55, 0.45, 0.3, 1.0), "label": "support bar X_c"})
-    mean = np.asarray(task.wrench_set.vertices, float)[:, :3].mean(axis=0)
-    n = mean if np.linalg.norm(mean) > 1e-6 else (-s.normal if s.normal is not None else np.array([1.0, 0, 0]))
+    wall = getattr(task.environment, "task", None) if task.environment is not None else None
+    if wall is not None and getattr(wall, "normal", None) is not None:  # the task object of the task file
+        n, label = np.asarray(wall.normal, float), "task object (task.surface)"
+        origin = np.asarray(getattr(wall, "point", task.position), float)
+    else:
+        mean = np.asarray(task.wrench_set.vertices, float)[:, :3].mean(axis=0)
+        n = mean if np.linalg.norm(mean) > 1e-6 else (-s.normal if s.normal is not None else np.array([1.0, 0, 0]))
+        origin, label = np.asarray(task.position, float), "task wall (drawn: no task.surface in the task file)"
     n = n / np.linalg.norm(n)
     u, v = tangent_basis(n)
-    out.append({"corners": rectangle(task.position, u, v, 0.3, 0.3), "colour": (0.4, 0.5, 0.65, 0.25),
-                "label": "task wall (drawn, not in the task file)"})
+    centre = origin + ((task.position - origin) - ((task.position - origin) @ n) * n)
+    out.append({"corners": rectangle(centre, u, v, 0.3, 0.3), "colour": (0.4, 0.5, 0.65, 0.25), "label": label})
     return out
 
 
@@ -59,7 +66,14 @@ def configuration_blocks(a, geo: RobotGeometry, to_figure) -> list:
     def panel(r, title, view, pc):
         tool = task.position + pc.analysis.task_position_error
         f_e, f_c = np.asarray(task.wrench_set.nominal[:3]), np.asarray(r["f_c"][:3], float)
+        cl = pc.verdict.clearance or {}
+        segments = []
+        if cl.get("ran") and cl.get("points"):
+            pa, pb = (np.asarray(p, float) for p in cl["points"])
+            segments.append((pa, pb, (0.8, 0.0, 0.0), "closest pair (collision meshes)"))
+            title = f"{title}, min distance {1e3 * cl['min_distance']:.0f} mm" if cl.get("min_distance") is not None else title
         return {"title": f"{title}\narrows: {ARROW_LENGTH:g} m = {top:.1f} N", "q": np.array(r["q"], float), "view": view,
+                "segments": segments,
                 "points": [(r["contact"]["point"], "k", "support contact point")],
                 "arrows": [(tool, k * f_e, rgba01("W_e_d", 1.0)[:3], "f_e* on the task object"),
                            (np.array(r["contact"]["point"], float), k * f_c, rgba01("W_e_c", 1.0)[:3],

@@ -96,8 +96,9 @@ def _draw_surfaces(ax, surfaces, handles) -> list:
 def figure_configuration(geo: RobotGeometry, panels: Sequence[dict], surfaces: Sequence[dict], title: str,
                          frames: Sequence[str] = ()):
     """The robot in one or more states, each panel a dict with ``title``, ``q``, ``view``
-    (elev, azim), ``points`` ``[(xyz, colour, label)]`` and ``arrows`` ``[(origin, vector, colour,
-    label)]`` (vectors already scaled to metres, with ONE scale for all panels). ``surfaces``:
+    (elev, azim), ``points`` ``[(xyz, colour, label)]``, ``arrows`` ``[(origin, vector, colour,
+    label)]`` (vectors already scaled to metres, with ONE scale for all panels) and ``segments``
+    ``[(p_a, p_b, colour, label)]`` (e.g. the closest pair of the collision check). ``surfaces``:
     ``corners`` ``(4, 3)`` or ``segment`` ``(2, 3)`` with ``colour`` and ``label``. Every
     panel gets the same axis limits [m], so the states can be compared by eye."""
     fig = plt.figure(figsize=(6.5 * len(panels), 6.8))
@@ -108,6 +109,11 @@ def figure_configuration(geo: RobotGeometry, panels: Sequence[dict], surfaces: S
         for xyz, c, label in panel.get("points", ()):
             ax.scatter(*np.asarray(xyz)[:, None], color=c, s=40, depthshade=False, zorder=5)
             handles[label] = Line2D([], [], ls="none", marker="o", color=c, label=label)
+        for p_a, p_b, c, label in panel.get("segments", ()):
+            seg = np.vstack([p_a, p_b])
+            ax.plot(*seg.T, color=c, lw=2.0, ls="--", marker="x", zorder=6)
+            pts.append(seg)
+            handles[label] = Line2D([], [], color=c, lw=2.0, ls="--", marker="x", label=label)
         for origin, vec, c, label in panel.get("arrows", ()):
             if np.linalg.norm(vec) > 1e-9:
                 ax.quiver(*origin, *vec, color=c, linewidth=2.5, arrow_length_ratio=0.25)

@@ -25,6 +25,7 @@ from typing import Optional
 
 import numpy as np
 
+from ..clearance import collision_model
 from ..errors import InputError
 from ..io.plan_file import load_plan
 from ..progress import progress
@@ -128,6 +129,31 @@ def dynamic_record(summary: Optional[SimulationSummary], error: Optional[str] = 
             "simulated_time": summary.simulated_time, "failures": list(summary.problems)}
 
 
+def with_motion_clearance(dyn: dict, plan: VerifyPlan, qs: np.ndarray, every: int = 5) -> dict:
+    """The simulation's record with the clearance along the motion (issue 12): the worst of
+    every ``every``-th recorded state by the links' convex hulls, then that state by the
+    meshes. A collision on the way fails the simulation; a robot without collision geometry
+    gets a note. ``min_clearance`` [m], ``clearance_pair``, ``clearance_time`` [s]."""
+    cm = collision_model(plan.model, plan.task)
+    if cm is None:
+        return dyn
+    out = dict(dyn)
+    if not cm.ran:
+        out["clearance_note"] = f"clearance along the motion not checked: {cm.reason}"
+        return out
+    idx = np.arange(0, len(qs), max(1, every))
+    i, _ = cm.worst_along([qs[k] for k in idx])
+    rep = cm.mesh_report(qs[idx[i]])
+    out["min_clearance"] = None if not np.isfinite(rep.min_distance) else float(rep.min_distance)
+    out["clearance_pair"] = list(rep.pair)
+    dt = float(dyn.get("simulated_time") or 0.0) / max(len(qs) - 1, 1)
+    out["clearance_time"] = float(idx[i] * dt)
+    if not rep.collision_free:
+        out["passed"] = False
+        out["failures"] = list(out.get("failures", [])) + [f"collision during the motion: {rep.summary()}"]
+    return out
+
+
 @dataclass(frozen=True)
 class VerifyResult:
     """Outcome of ``verify``.
@@ -191,6 +217,8 @@ def verify_plan(plan: VerifyPlan, samples: int = 0, simulate: bool = False, seed
             log.info("verify: simulation %s: slip %.2f mm, peak torque use %.2f, %.1fx real time",
                      "passed" if s.passed else "FAILED", s.max_slip_mm, s.peak_torque_utilization, s.real_time_factor)
         dyn = dynamic_record(None if sim is None else sim.summary, error)
+        if sim is not None:
+            dyn = with_motion_clearance(dyn, plan, sim.run.q)
     verdict = plan.verdict.with_verification(nonlinear=rec, dynamic=dyn)
     return VerifyResult(plan, nl, sim, error, verdict, options)
 
