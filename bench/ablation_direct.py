@@ -71,7 +71,7 @@ from pathlib import Path
 
 import numpy as np
 
-from wrenchplan.check import load_task_and_model
+from wrenchplan.state_check import load_task_and_model
 from wrenchplan.cobyla import minimize_cobyla
 from wrenchplan.stiffness_opt import BUFFER, StiffnessProblem, solve_stiffness
 from wrenchplan.task_spec import WrenchSet
@@ -615,7 +615,7 @@ def subset_task(task, keep: int):
 
 def nominal_state(task, model):
     """``(q*, tau_a*, f_c*)``: the configuration stage of ``solve`` (IK + (3.33) rounds)."""
-    from wrenchplan.solve import solve_task
+    from wrenchplan.algorithm import solve_task
 
     t0 = time.perf_counter()
     plan = solve_task(task, model)

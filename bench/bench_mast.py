@@ -132,7 +132,7 @@ def scenarios(robot):
 
 
 def support(skip_solve):
-    from wrenchplan.solve import solve_file
+    from wrenchplan.algorithm import solve_file
 
     out = {}
     for path in sorted(glob.glob(str(ROOT / "tasks" / "mast" / "*.yaml"))):

@@ -3,7 +3,7 @@
 In one run, on one machine, interleaved (A, B, A, B, ...) so that load changes hit both:
 
 (a) wrenchplan for the dual-Panda robot (n = 18: 4 flexible + 14 arm joints, support
-    contact) at a fixed state of a reference task: :func:`wrenchplan.check.check_state`,
+    contact) at a fixed state of a reference task: :func:`wrenchplan.state_check.check_state`,
     i.e. ``K_geo`` (forces fixed in the world), ``Kbar``, both maps ``B_tau``, ``B_c``
     (:func:`compute_stiffness_maps`), the intersection ``W_e^tau``, ``W_e^c``, ``W_e`` with
     vertices (:func:`compute_wrench_polytopes`, qhull) and the vertex inclusion check
@@ -12,7 +12,7 @@ In one run, on one machine, interleaved (A, B, A, B, ...) so that load changes h
     (example-robot-data ``panda.urdf``, fingers locked: 7 arm joints, 3-row position
     Jacobian of ``panda_hand_tcp``, gravity bias) at the right arm's joint values of the state.
 
-The states are obtained at start by :func:`wrenchplan.solve.solve_task` (takes ~20 s per
+The states are obtained at start by :func:`wrenchplan.algorithm.solve_task` (takes ~20 s per
 task; ``--state reference`` uses the cheap unoptimised state instead, for development).
 The pieces of (a) are also timed separately so it is clear where the time goes.
 
@@ -43,7 +43,7 @@ with warnings.catch_warnings():  # pycapacity imports numpy.matlib
     from pycapacity.robot import force_polytope
 
 from wrenchplan.analysis import analyze_state
-from wrenchplan.check import check_state, load_task_and_model
+from wrenchplan.state_check import check_state, load_task_and_model
 from wrenchplan.feasibility import check_vertices
 from wrenchplan.io.robot_file import example_robot_data_share
 import wrenchplan.polytope as wp_polytope
@@ -70,7 +70,7 @@ def panda_fixed_base():
 def get_state(task, model, how: str):
     t0 = time.perf_counter()
     if how == "solve":
-        from wrenchplan.solve import solve_task
+        from wrenchplan.algorithm import solve_task
 
         plan = solve_task(task, model)
         st = plan.optimized.state

@@ -29,10 +29,10 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from wrenchplan.check import load_task_and_model
+from wrenchplan.state_check import load_task_and_model
 from wrenchplan.errors import UnreachableError
 from wrenchplan.io.task_file import task_from_mapping
-from wrenchplan.solve import solve_task
+from wrenchplan.algorithm import solve_task
 
 from _common import RESULTS, ROOT, provenance, publish  # noqa: E402
 

@@ -48,8 +48,12 @@ import json, sys, time
 root, task_path, repeats = sys.argv[1], sys.argv[2], int(sys.argv[3])
 sys.path.insert(0, root)
 from pathlib import Path
-from wrenchplan.check import load_task_and_model
-from wrenchplan.solve import solve_task
+try:  # this code base
+    from wrenchplan.algorithm import solve_task
+    from wrenchplan.state_check import load_task_and_model
+except ImportError:  # the code of commit 311ddaa
+    from wrenchplan.solve import solve_task
+    from wrenchplan.check import load_task_and_model
 task, model = load_task_and_model(Path(task_path))
 runs = []
 for _ in range(repeats):

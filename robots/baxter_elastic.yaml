@@ -24,8 +24,11 @@ base:
 locked_joints:                        # exact names or glob patterns, value in rad or m
   head_pan: 0.0
   "?_gripper_*_finger_joint": 0.0     # the four finger joints, closed
-support_frame: left_gripper           # the left hand props on the support surface
-task_frame: right_gripper             # the right hand's tool
+frames:                               # tool points 2 cm beyond the gripper frames, past the closed fingertips
+  - {name: left_tool, parent: left_gripper, xyz: [0, 0, 0.02]}
+  - {name: right_tool, parent: right_gripper, xyz: [0, 0, 0.02]}
+support_frame: left_tool              # the left hand props on the support surface
+task_frame: right_tool                # the right hand's tool
 K_a_bounds: {min_per_tau_lim: 1.0, max_per_tau_lim: 12.0}
 collision:              # pairs not checked for collision (the SRDF of the stock Baxter)
   srdf: example-robot-data:baxter_description/srdf/baxter_manipulation.srdf

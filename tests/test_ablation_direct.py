@@ -17,8 +17,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from wrenchplan.check import load_task_and_model
-from wrenchplan.solve import solve_task
+from wrenchplan.state_check import load_task_and_model
+from wrenchplan.algorithm import solve_task
 from wrenchplan.stiffness_opt import StiffnessProblem
 from wrenchplan.contacts import BilateralContact, FrictionContact
 from wrenchplan.task_spec import Margins

@@ -24,7 +24,7 @@ ALLOWED = {
         "io.robot_file",    # building the pinocchio model from URDF text
         "robot_build",      # URDF composition, locked joints checked against buildReducedModel, gravity sag
         "collision",        # GeometryModel / coal distances
-        "verify",           # forward dynamics (ABA), Newton on the full equilibrium
+        "verification",     # forward dynamics (ABA), Newton on the full equilibrium
         "mast",             # the Chapter 2 dynamics: CRBA, Coriolis, ABA of the 28-DoF model
         "io.robot_geometry",  # visual meshes through the GeometryModel (for the report)
         "io.environment_file",    # SRDF disabled pairs through pinocchio's parser
@@ -79,8 +79,8 @@ def test_third_party_packages_only_where_the_readme_says(package):
 
 
 def test_io_imports_no_analysis_or_command_layers():
-    layers = ("wrenchplan.check", "wrenchplan.state_check", "wrenchplan.verify", "wrenchplan.verification",
-              "wrenchplan.report", "wrenchplan.cli", "wrenchplan.map", "wrenchplan.algorithm", "wrenchplan.solve")
+    layers = ("wrenchplan.state_check", "wrenchplan.state_check", "wrenchplan.verification", "wrenchplan.verification",
+              "wrenchplan.report", "wrenchplan.cli", "wrenchplan.map", "wrenchplan.algorithm", "wrenchplan.algorithm")
     bad = {m: sorted(i for i in imports_of(p) if i.startswith(layers))
            for m, p in MODULES.items() if m.startswith("io")}
     assert not {m: v for m, v in bad.items() if v}
@@ -104,7 +104,7 @@ def test_pure_modules_do_not_reach_back_into_later_stages():
     """The configuration problem does not import the stiffness stage or the solve."""
     for m in ("config_problem", "config_opt", "config_terms"):
         imps = imports_of(MODULES[m])
-        assert not any(i.startswith(("wrenchplan.stiffness_opt", "wrenchplan.solve", "wrenchplan.algorithm",
+        assert not any(i.startswith(("wrenchplan.stiffness_opt", "wrenchplan.algorithm", "wrenchplan.algorithm",
                                      "wrenchplan.restoration")) for i in imps), m
 
 

@@ -16,7 +16,7 @@ from wrenchplan.config_opt import polish_equalities
 from wrenchplan.config_problem import ConfigProblem, initial_contact_force
 from wrenchplan.io.task_file import task_from_mapping
 from wrenchplan.seeding import ik_solutions
-from wrenchplan.solve import solve_task
+from wrenchplan.algorithm import solve_task
 from wrenchplan.restoration import optimize_with_restoration
 
 ROOT = Path(__file__).resolve().parents[1]

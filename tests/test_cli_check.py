@@ -10,7 +10,7 @@ import trimesh
 import yaml
 from click.testing import CliRunner
 
-from wrenchplan.check import check_files
+from wrenchplan.state_check import check_files
 from wrenchplan.cli.main import cli
 from wrenchplan.io.results import check_summary
 

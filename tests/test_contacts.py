@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 import yaml
 
-from wrenchplan.check import check_state
+from wrenchplan.state_check import check_state
 from wrenchplan.contacts import KINDS, ContactModel, UnilateralContact, register_contact_kind, tangent_basis
 from wrenchplan.errors import InputError
 from wrenchplan.io.task_file import read_task, task_from_mapping

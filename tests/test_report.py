@@ -24,7 +24,7 @@ from click.testing import CliRunner
 
 from wrenchplan.cli.main import cli
 from wrenchplan.io.solution_file import write_plan
-from wrenchplan.solve import solve_file
+from wrenchplan.algorithm import solve_file
 
 from conftest import ROOT, TINY_TASK
 

@@ -33,7 +33,7 @@ import numpy as np
 import pytest
 
 from wrenchplan.analysis import analyze_state, polytopes_of
-from wrenchplan.check import load_task_and_model
+from wrenchplan.state_check import load_task_and_model
 from wrenchplan.errors import NumericalError
 from wrenchplan.model import RobotModel
 from wrenchplan.stiffness import compute_stiffness_maps, effective_stiffness

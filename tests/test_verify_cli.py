@@ -18,11 +18,11 @@ from wrenchplan.contacts import UnilateralContact
 from wrenchplan.errors import InputError
 from wrenchplan.io.results import jsonable
 from wrenchplan.io.solution_file import write_plan
-from wrenchplan.solve import solve_file
+from wrenchplan.algorithm import solve_file
 from wrenchplan.state import State
 from wrenchplan.verdict import Verdict
-from wrenchplan.verify.plan import VerifyPlan
-from wrenchplan.verify.run import check_nonlinear, simulate_plan, verify_plan, verify_solution
+from wrenchplan.verification.plan import VerifyPlan
+from wrenchplan.verification.run import check_nonlinear, simulate_plan, verify_plan, verify_solution
 
 from conftest import ROOT, TINY_STATE, TINY_TASK
 

@@ -15,13 +15,13 @@ from wrenchplan.io.robot_file import read_robot_spec
 from wrenchplan.model import RobotModel
 from wrenchplan.state import State
 from wrenchplan.stiffness import compute_stiffness_maps, effective_stiffness
-from wrenchplan.verify.contact_model import ContactParams, FrictionContact, SpringContact
-from wrenchplan.verify.controller import ControllerGains, build_controller, feedback_map
-from wrenchplan.verify.dynamics import mechanical_energy, simulate
-from wrenchplan.verify.nonlinear_static import Hold, solve_with_continuation
-from wrenchplan.verify.plan import VerifyPlan
-from wrenchplan.verify.run import SimulationOptions, build_contacts, simulate_plan
-from wrenchplan.verify.trajectory import WrenchTrajectory, drilling_ramp, largest_push, vertex_tour
+from wrenchplan.verification.contact_model import ContactParams, FrictionContact, SpringContact
+from wrenchplan.verification.controller import ControllerGains, build_controller, feedback_map
+from wrenchplan.verification.dynamics import mechanical_energy, simulate
+from wrenchplan.verification.nonlinear_static import Hold, solve_with_continuation
+from wrenchplan.verification.plan import VerifyPlan
+from wrenchplan.verification.run import SimulationOptions, build_contacts, simulate_plan
+from wrenchplan.verification.trajectory import WrenchTrajectory, drilling_ramp, largest_push, vertex_tour
 
 from conftest import PANDA_READY, ROBOTS, ROOT
 

@@ -8,10 +8,10 @@ import pytest
 from scipy.spatial import ConvexHull
 
 from wrenchplan.stiffness import compute_stiffness_maps, effective_stiffness
-from wrenchplan.verify.controller import feedback_map
-from wrenchplan.verify.nonlinear_static import (build_static_problem, hold_at, solve_static,
+from wrenchplan.verification.controller import feedback_map
+from wrenchplan.verification.nonlinear_static import (build_static_problem, hold_at, solve_static,
                                                 solve_with_continuation)
-from wrenchplan.verify.trajectory import surface_samples
+from wrenchplan.verification.trajectory import surface_samples
 
 from conftest import PANDA_READY
 

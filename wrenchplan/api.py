@@ -22,13 +22,13 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Iterable, Optional, Tuple
 
-from .check import PolytopeCheck, check_state
+from .state_check import PolytopeCheck, check_state
 from .io.atomic import atomic_output_dir, check_writable
 from .io.plan_file import StoredPlan, load_plan
 from .io.robot_file import read_robot_spec
 from .io.task_file import read_task
 from .model import RobotModel
-from .solve import Plan, solve_task
+from .algorithm import Plan, solve_task
 from .state import State
 from .task_spec import TaskSpec
 
@@ -47,7 +47,7 @@ def load_robot(path) -> RobotModel:
 def solve(task, model: Optional[RobotModel] = None, warm_start=None) -> Plan:
     """Run Algorithm 1 on a task (a :class:`TaskSpec` with its model, or a task file path).
 
-    Returns a :class:`~wrenchplan.solve.Plan`; ``plan.verdict`` is the one verdict."""
+    Returns a :class:`~wrenchplan.algorithm.Plan`; ``plan.verdict`` is the one verdict."""
     if not isinstance(task, TaskSpec):
         task, model = load_task(task)
     elif model is None:
@@ -81,7 +81,7 @@ def write_solution(plan: Plan, out_dir, overwrite: bool = False, formats: Iterab
 def verify(folder, samples: int = 0, simulate: bool = False, state: str = "optimized", seed: int = 0, options=None):
     """Check a stored plan beyond its linearization (nonlinear statics, with ``simulate``
     the closed loop); the result carries the joined verdict."""
-    from .verify.run import SimulationOptions, verify_solution
+    from .verification.run import SimulationOptions, verify_solution
 
     return verify_solution(Path(folder), samples=samples, simulate=simulate, state=state, seed=seed,
                            options=options if options is not None else SimulationOptions())

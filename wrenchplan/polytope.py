@@ -7,7 +7,6 @@ from functools import cached_property
 from typing import Optional
 
 import numpy as np
-from scipy.optimize import linprog
 from scipy.spatial import ConvexHull, HalfspaceIntersection, QhullError
 
 from .errors import NumericalError
@@ -19,6 +18,8 @@ def chebyshev_center(A: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, float]:
     d = A.shape[1]
     c = np.zeros(d + 1)
     c[-1] = -1.0
+    from scipy.optimize import linprog  # lazy: scipy.optimize costs 0.3 s to import, the LP is a fallback
+
     res = linprog(
         c,
         A_ub=np.hstack([A, norms[:, None]]),

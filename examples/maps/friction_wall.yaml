@@ -8,6 +8,7 @@ robot: ../../robots/dual_panda.yaml
 task:
   position: [0.85, -0.05, 1.55]
   space: force
+  surface: {normal: [1, 0, 0]}   # the task wall (plane through task.position), kept clear of all but the tool
 wrench_set:
   type: simplex
   nominal: [10, 0.0, 0.0]

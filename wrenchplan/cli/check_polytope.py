@@ -30,7 +30,7 @@ def check_polytope(task, state, out, overwrite, as_json, no_contact, state_name,
     state, from DIR/inputs/, wherever the folder now is). Exit code 0: feasible,
     1: infeasible, 2: bad input, 3: numerical failure.
     """
-    from ..check import check_files, check_stored
+    from ..state_check import check_files, check_stored
     from ..io.atomic import atomic_output_dir, check_writable
     from ..io.meshes import write_polytope_meshes
     from ..io.results import check_summary, dumps

@@ -36,7 +36,7 @@ def solve(task, out, overwrite, as_json, with_report, with_verify, formats):
     from ..io.atomic import check_writable
     from ..progress import progress
     from ..io.results import dumps
-    from ..solve import solve_task
+    from ..algorithm import solve_task
     from .format import plan_table
 
     task_spec, model = load_task(Path(task))

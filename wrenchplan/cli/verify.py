@@ -120,9 +120,9 @@ def verify(folder, samples, seed, simulate, state, dt, support_stiffness, suppor
     """
     from ..io.verify_output import write_verify_output
     from ..report.figures_verify import verify_figures
-    from ..verify.contact_model import ContactParams
-    from ..verify.controller import ControllerGains
-    from ..verify.run import SimulationOptions, verify_solution
+    from ..verification.contact_model import ContactParams
+    from ..verification.controller import ControllerGains
+    from ..verification.run import SimulationOptions, verify_solution
 
     if dt > 0.01:
         raise click.BadParameter("must be <= 0.01 s (a stiff contact needs a small step)", param_hint="--dt")

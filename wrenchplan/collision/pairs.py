@@ -55,9 +55,19 @@ def rigid_bodies_up(model: pin.Model, frame: int) -> Tuple[int, ...]:
 
 def tool_bodies(model: pin.Model, frame: int) -> Set[int]:
     """Body frames of a tool: the bodies fixed to ``frame`` below the moving link it is mounted
-    on (the moving link itself only when the tool frame is on it directly)."""
+    on (the moving link itself only when the tool frame is on it directly), and every body
+    rigidly hanging from those (e.g. a gripper's fingers locked at a value)."""
     up = rigid_bodies_up(model, frame)
-    return set(up[:-1]) if len(up) > 1 else set(up)
+    tool = set(up[:-1]) if len(up) > 1 else set(up)
+    if len(up) <= 1:
+        return tool
+    joint = model.frames[frame].parentJoint
+    for i, f in enumerate(model.frames):
+        if f.type == pin.FrameType.BODY and f.parentJoint == joint and i not in tool:
+            chain = rigid_bodies_up(model, i)
+            if any(b in tool for b in chain):
+                tool.add(i)
+    return tool
 
 
 def _joint_parent_link(model: pin.Model, joint: int) -> Optional[int]:

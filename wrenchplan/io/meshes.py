@@ -6,15 +6,16 @@ from pathlib import Path
 from typing import Iterable, List
 
 import numpy as np
-import trimesh
 
 from ..palette import COLOURS
 from ..polytope import Polytope
 
 FORMATS = ("ply", "stl", "glb")
 
-def polytope_mesh(poly: Polytope) -> trimesh.Trimesh:
+def polytope_mesh(poly: Polytope):
     """A watertight triangle mesh of a 3D polytope, faces outward, coloured by set name."""
+    import trimesh  # imported when meshes are written (0.15 s)
+
     mesh = trimesh.Trimesh(vertices=poly.vertices, faces=poly.faces, process=True)
     colour = COLOURS.get(poly.name.split(":")[0], (128, 128, 128, 160))
     mesh.visual.face_colors = np.tile(colour, (len(mesh.faces), 1))

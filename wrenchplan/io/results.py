@@ -33,7 +33,7 @@ def dumps(value: Any) -> str:
 
 
 def polytope_summary(pc) -> dict:
-    """``pc``: a :class:`~wrenchplan.check.PolytopeCheck`. Volumes, extents and boundedness of each set; coverage of ``W_e^d``."""
+    """``pc``: a :class:`~wrenchplan.state_check.PolytopeCheck`. Volumes, extents and boundedness of each set; coverage of ``W_e^d``."""
     p = pc.polytopes
     out = {}
     for key, poly in (("W_e_d", p.desired), ("W_e_tau", p.torque), ("W_e_c", p.contact), ("W_e", p.feasible)):
@@ -57,7 +57,7 @@ def polytope_summary(pc) -> dict:
 
 
 def check_summary(pc) -> dict:
-    """``pc``: a :class:`~wrenchplan.check.PolytopeCheck`. Everything ``check.json`` holds."""
+    """``pc``: a :class:`~wrenchplan.state_check.PolytopeCheck`. Everything ``check.json`` holds."""
     a, c, verdict = pc.analysis, pc.analysis.check, pc.verdict
     table = []
     for i, v in enumerate(c.vertices):

@@ -11,7 +11,7 @@ Files written into the (temporary, atomically moved) output folder:
   ``(tau - mid)/tau_lim`` [-], base deflection ``q_f`` [rad];
 * the figures the caller passes (drawn by :mod:`wrenchplan.report.figures_verify`).
 
-The result object is duck-typed (a :class:`wrenchplan.verify.run.VerifyResult`): io does
+The result object is duck-typed (a :class:`wrenchplan.verification.run.VerifyResult`): io does
 not import ``verify`` (no package cycle).
 """
 

@@ -112,7 +112,7 @@ def solve_point(job: dict) -> dict:
     _crash_hook(int(job["index"]))
     from ..errors import UnreachableError
     from ..io.task_file import task_from_mapping
-    from ..solve import solve_task
+    from ..algorithm import solve_task
 
     t0 = time.perf_counter()
     out = {"index": int(job["index"]), "pid": os.getpid(), "warm": "cold", "message": ""}

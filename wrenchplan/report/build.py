@@ -22,7 +22,7 @@ import matplotlib
 matplotlib.use("Agg")
 import numpy as np  # noqa: E402
 
-from ..check import PolytopeCheck, check_state  # noqa: E402
+from ..state_check import PolytopeCheck, check_state  # noqa: E402
 from ..errors import InputError, NumericalError, OutputExists  # noqa: E402
 from ..io.atomic import atomic_output_dir, write_files_atomic  # noqa: E402
 from ..io.plan_file import VERIFY_FOLDERS, StoredPlan, load_plan, verify_figures  # noqa: E402

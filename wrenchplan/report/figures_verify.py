@@ -1,5 +1,5 @@
 """Figures of ``wrenchplan verify``: slack per point, tool-wrench tracking, support contact,
-joint torques, base deflection. Pure functions from a :class:`~wrenchplan.verify.run.VerifyResult`
+joint torques, base deflection. Pure functions from a :class:`~wrenchplan.verification.run.VerifyResult`
 to matplotlib :class:`~matplotlib.figure.Figure` objects (Agg canvas, no display); the
 caller saves them (:func:`wrenchplan.io.verify_output.write_verify_output`).
 """

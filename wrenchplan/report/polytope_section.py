@@ -15,7 +15,7 @@ from .polytope_draw import NO_CONTACT, axis_label
 
 
 def sets_of(pc, keys=("W_e_d", "W_e_tau", "W_e_c", "W_e")) -> Dict[str, Polytope]:
-    """The sets of a :class:`~wrenchplan.check.PolytopeCheck` by key (``None`` ones dropped)."""
+    """The sets of a :class:`~wrenchplan.state_check.PolytopeCheck` by key (``None`` ones dropped)."""
     p = pc.polytopes
     sets = dict(zip(("W_e_d", "W_e_tau", "W_e_c", "W_e"), (p.desired, p.torque, p.contact, p.feasible)))
     return {k: sets[k] for k in keys if sets[k] is not None}

@@ -16,7 +16,7 @@ from typing import Optional
 import numpy as np
 
 from .bounds import Infeasibility
-from .check import PolytopeCheck, check_state, load_task_and_model
+from .state_check import PolytopeCheck, check_state, load_task_and_model
 from .config_opt import ConfigResult
 from .errors import InputError
 from .ik import IKResult

@@ -9,7 +9,7 @@
 * :mod:`.contact_model` — compliant support (bilateral spring 3/6 rows, Coulomb stick/slip) and wall;
 * :mod:`.controller` — the controller (3.9) with the PI wrench feedback (3.30);
 * :mod:`.trajectory` — surface samples of ``W_e^d``, vertex tour, drilling ramp;
-* :mod:`.run` — :func:`~wrenchplan.verify.run.verify_solution`, the library entry point.
+* :mod:`.run` — :func:`~wrenchplan.verification.run.verify_solution`, the library entry point.
 """
 
 from .plan import VerifyPlan

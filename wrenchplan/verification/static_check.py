@@ -168,7 +168,7 @@ def _slacks(plan, f_e, tau_a, f_c):
 
 def check_nonlinear(plan, samples: int = 0, seed: int = 0) -> NonlinearCheck:
     """Nonlinear equilibrium at every vertex of ``W_e^d`` and ``samples`` surface points of a
-    :class:`~wrenchplan.verify.plan.VerifyPlan`, both closures, started from the linear
+    :class:`~wrenchplan.verification.plan.VerifyPlan`, both closures, started from the linear
     prediction (``tau' = S_e^dagger df_e``)."""
     ws, st, mp = plan.task.wrench_set, plan.state, plan.analysis.maps
     P = feedback_map(mp)
