@@ -81,16 +81,24 @@ def write_files_atomic(folder: Path, files: Mapping[str, bytes], replace: tuple 
         shutil.rmtree(stage, ignore_errors=True)
 
 
-def write_text_atomic(path: Path, text: str) -> None:
-    """Write a file through a temporary sibling and ``os.replace`` (mode ``0666 & ~umask``)."""
+@contextlib.contextmanager
+def atomic_file(path: Path, suffix: str = "") -> Iterator[Path]:
+    """Yield a temporary sibling path of ``path``; when the block succeeds it replaces ``path``
+    (mode ``0666 & ~umask``), on any exception it is removed and ``path`` is left as it was."""
     path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=suffix, dir=path.parent)
+    os.close(fd)
     try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
+        yield Path(tmp)
         os.chmod(tmp, 0o666 & ~_umask())
         os.replace(tmp, path)
     except BaseException:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
         raise
+
+
+def write_text_atomic(path: Path, text: str) -> None:
+    """Write a text file through a temporary sibling and ``os.replace``."""
+    with atomic_file(path) as tmp:
+        tmp.write_text(text, encoding="utf-8")

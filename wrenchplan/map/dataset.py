@@ -10,14 +10,12 @@ line and ``partial`` (1 when points are missing).
 
 from __future__ import annotations
 
-import contextlib
-import os
-import tempfile
 from pathlib import Path
 from typing import Mapping, Sequence
 
 import numpy as np
 
+from ..io.atomic import atomic_file
 from .point import STATUSES
 
 NOT_COMPUTED = -1
@@ -98,23 +96,8 @@ def build_dataset(grid, records: Mapping[int, dict], joints: Sequence[str], actu
 
 def write_netcdf(ds, path: Path) -> None:
     """Write ``ds`` to ``path`` through a temporary sibling and ``os.replace``."""
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".nc", dir=path.parent)
-    os.close(fd)
-    try:
+    with atomic_file(Path(path), suffix=".nc") as tmp:
         ds.to_netcdf(tmp, engine="netcdf4")
-        os.chmod(tmp, 0o666 & ~_umask())
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp)
-        raise
-
-
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
 
 
 def open_map(path: Path):
