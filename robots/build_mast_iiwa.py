@@ -22,7 +22,9 @@ iiwa 14 parameters (link offsets 0.1575, 0.2025, 0.2045, 0.2155, 0.1845, 0.2155,
 flange 0.045 m; masses 5, 5.76, 6.35, 3.5, 3.5, 3.5, 1.8, 1.2 kg; COM offsets and inertias;
 effort 320, 320, 176, 176, 110, 40, 40 N m; limits) are taken from the iiwa14 description
 published in drake (RobotLocomotion/drake, manipulation/models/iiwa_description, BSD-3-Clause);
-the URDF text is our own. No meshes.
+the URDF text is our own. No meshes: the collision geometry is simple primitives (a cylinder
+of radius 0.065 m along each iiwa link, shortened by its radius at both ends, tubes for the mast
+segments, boxes for the stage), for wrenchplan's clearance check.
 
 The thesis gives no mast data. Chosen here (MAST below): segment length 1.35 m (top of the
 mast at z = 10.0 m), segment masses 80 (fixed) ... 18 kg, joint stiffness falling from 3.2e6
@@ -107,6 +109,35 @@ def joint(robot, name, kind, parent, child, xyz="0 0 0", rpy="0 0 0", axis=None,
         sub(j, "limit", lower=repr(lo), upper=repr(hi), effort=repr(effort), velocity=repr(vel))
 
 
+IIWA_R = 0.065         # collision cylinder radius of the iiwa links [m] (the arm is about 0.13 m thick)
+
+
+def collision_cylinder(lk, start, end, radius, trim):
+    """A ``<collision>`` cylinder of ``radius`` on the segment ``start -> end`` (link frame),
+    shortened by ``trim`` at both ends (so that links that meet at a joint do not touch)."""
+    import numpy as np
+
+    a, b = np.asarray(start, float), np.asarray(end, float)
+    d = b - a
+    length = float(np.linalg.norm(d)) - 2 * trim
+    if length <= 0.01:
+        return
+    u = d / np.linalg.norm(d)
+    # rotation taking z to u, as roll-pitch-yaw (pitch about y, then roll about x)
+    pitch = math.atan2(float(u[0]), math.hypot(float(u[1]), float(u[2])))
+    roll = math.atan2(-float(u[1]), float(u[2]))
+    col = sub(lk, "collision")
+    c = 0.5 * (a + b)
+    sub(col, "origin", xyz=" ".join(repr(float(v)) for v in c), rpy=f"{float(roll)!r} {float(pitch)!r} 0")
+    sub(sub(col, "geometry"), "cylinder", radius=repr(float(radius)), length=repr(float(length)))
+
+
+def collision_box(lk, centre, size):
+    col = sub(lk, "collision")
+    sub(col, "origin", xyz=centre, rpy="0 0 0")
+    sub(sub(col, "geometry"), "box", size=size)
+
+
 def tube(mass, radius, length):
     """Thin-walled tube along z, COM at its middle: (Ixx, Iyy, Izz) [kg m^2]."""
     lateral = mass * (radius ** 2 / 2 + length ** 2 / 12)
@@ -116,12 +147,14 @@ def tube(mass, radius, length):
 def add_mast(robot):
     link(robot, "world")
     m0, r0 = MAST[0]
-    link(robot, "mast_seg0", m0, f"0 0 {SEG_LEN / 2!r}", tube(m0, r0, SEG_LEN))
+    seg0 = link(robot, "mast_seg0", m0, f"0 0 {SEG_LEN / 2!r}", tube(m0, r0, SEG_LEN))
+    collision_cylinder(seg0, (0, 0, 0), (0, 0, SEG_LEN), r0, r0)
     joint(robot, "mast_base_joint", "fixed", "world", "mast_seg0", xyz=f"0 0 {BASE_Z!r}")
     for k in range(1, 7):
         mass, radius = MAST[k]
         link(robot, f"mast_ujoint{k}")   # massless cross of the universal joint
-        link(robot, f"mast_seg{k}", mass, f"0 0 {SEG_LEN / 2!r}", tube(mass, radius, SEG_LEN))
+        seg = link(robot, f"mast_seg{k}", mass, f"0 0 {SEG_LEN / 2!r}", tube(mass, radius, SEG_LEN))
+        collision_cylinder(seg, (0, 0, 0), (0, 0, SEG_LEN), radius, radius)
         lim = (-MAST_LIMIT, MAST_LIMIT, 0.0, 1.0)
         joint(robot, f"mast_j{k}x", "revolute", f"mast_seg{k - 1}", f"mast_ujoint{k}",
               xyz=f"0 0 {SEG_LEN!r}", axis="1 0 0", limit=lim)
@@ -129,12 +162,13 @@ def add_mast(robot):
 
 
 def add_stage(robot):
-    link(robot, "stage_base", STAGE["base"], f"0 0 {STAGE_H / 2!r}", (0.6, 0.6, 0.8))
+    link(robot, "stage_base", STAGE["base"], f"0 0 {STAGE_H / 2!r}", (0.6, 0.6, 0.8))  # inside the mast top: no collision
     joint(robot, "stage_mount", "fixed", "mast_seg6", "stage_base", xyz=f"0 0 {SEG_LEN!r}")
     link(robot, "stage_rail", STAGE["rail"], f"{STAGE_R / 2!r} 0 {STAGE_H!r}", (0.1, 0.5, 0.5))
     joint(robot, "stage_yaw", "revolute", "stage_base", "stage_rail", xyz=f"0 0 {STAGE_H / 2!r}",
           axis="0 0 1", limit=(-math.pi / 2, math.pi / 2, STAGE_EFFORT["stage_yaw"], 0.5))
-    link(robot, "stage_carriage", STAGE["carriage"], "0 0 0.05", (0.4, 0.4, 0.6))
+    carriage = link(robot, "stage_carriage", STAGE["carriage"], "0 0 0.05", (0.4, 0.4, 0.6))
+    collision_box(carriage, "0 0 0.05", "0.3 0.7 0.1")
     joint(robot, "stage_slide", "prismatic", "stage_rail", "stage_carriage", xyz=f"{STAGE_R!r} 0 {STAGE_H / 2!r}",
           axis="1 0 0", limit=(-0.3, 0.3, STAGE_EFFORT["stage_slide"], 0.3))
     link(robot, "stage_end")
@@ -144,14 +178,17 @@ def add_stage(robot):
 def add_arm(robot, prefix, xyz, rpy):
     p = f"{prefix}iiwa_"
     mass, com, diag = IIWA_LINK0
-    link(robot, f"{p}link0", mass, com, diag)
+    links = [link(robot, f"{p}link0", mass, com, diag)]
     joint(robot, f"{prefix}mount", "fixed", "stage_carriage", f"{p}link0", xyz=xyz, rpy=rpy)
     for i, (xyz_j, rpy_j, mass, com, diag) in enumerate(IIWA, start=1):
-        link(robot, f"{p}link{i}", mass, com, diag)
+        # collision: a cylinder from this link's joint to the next joint (the tool for link 7)
+        collision_cylinder(links[-1], (0, 0, 0), [float(v) for v in xyz_j.split()], IIWA_R, IIWA_R)
+        links.append(link(robot, f"{p}link{i}", mass, com, diag))
         lim = math.radians(IIWA_LIMIT_DEG[i - 1])
         joint(robot, f"{p}joint{i}", "revolute", f"{p}link{i - 1}", f"{p}link{i}", xyz=xyz_j, rpy=rpy_j,
               axis="0 0 1", limit=(-lim, lim, IIWA_EFFORT[i - 1], IIWA_VEL[i - 1]))
-    link(robot, f"{prefix}tool")
+    tool = link(robot, f"{prefix}tool")  # flange and tool: a tool body (may touch its own surface)
+    collision_cylinder(tool, (0, 0, -(FLANGE + TOOL)), (0, 0, 0), IIWA_R * 0.8, IIWA_R)
     joint(robot, f"{prefix}tool_joint", "fixed", f"{p}link7", f"{prefix}tool", xyz=f"0 0 {FLANGE + TOOL!r}")
 
 
@@ -244,6 +281,8 @@ position_limits: {{}}
 K_a_bounds:
   min_per_tau_lim: 1.0
   max_per_tau_lim: 12.0
+collision:                     # consecutive mast segments meet at a universal joint (two joints apart)
+  disabled_pairs: [{", ".join(f"[mast_seg{k}, mast_seg{k + 1}]" for k in range(6))}]
 """
 
 

@@ -8,6 +8,12 @@
       <mass value="80.0" />
       <inertia ixx="13.75" ixy="0" ixz="0" iyy="13.75" iyz="0" izz="3.2000000000000006" />
     </inertial>
+    <collision>
+      <origin xyz="0.0 0.0 0.675" rpy="-0.0 0.0 0" />
+      <geometry>
+        <cylinder radius="0.2" length="0.9500000000000001" />
+      </geometry>
+    </collision>
   </link>
   <joint name="mast_base_joint" type="fixed">
     <origin xyz="0 0 0.55" rpy="0 0 0" />
@@ -21,6 +27,12 @@
       <mass value="60.0" />
       <inertia ixx="10.0845" ixy="0" ixz="0" iyy="10.0845" iyz="0" izz="1.944" />
     </inertial>
+    <collision>
+      <origin xyz="0.0 0.0 0.675" rpy="-0.0 0.0 0" />
+      <geometry>
+        <cylinder radius="0.18" length="0.9900000000000001" />
+      </geometry>
+    </collision>
   </link>
   <joint name="mast_j1x" type="revolute">
     <origin xyz="0 0 1.35" rpy="0 0 0" />
@@ -43,6 +55,12 @@
       <mass value="50.0" />
       <inertia ixx="8.23375" ixy="0" ixz="0" iyy="8.23375" iyz="0" izz="1.28" />
     </inertial>
+    <collision>
+      <origin xyz="0.0 0.0 0.675" rpy="-0.0 0.0 0" />
+      <geometry>
+        <cylinder radius="0.16" length="1.03" />
+      </geometry>
+    </collision>
   </link>
   <joint name="mast_j2x" type="revolute">
     <origin xyz="0 0 1.35" rpy="0 0 0" />
@@ -65,6 +83,12 @@
       <mass value="40.0" />
       <inertia ixx="6.4670000000000005" ixy="0" ixz="0" iyy="6.4670000000000005" iyz="0" izz="0.7840000000000001" />
     </inertial>
+    <collision>
+      <origin xyz="0.0 0.0 0.675" rpy="-0.0 0.0 0" />
+      <geometry>
+        <cylinder radius="0.14" length="1.07" />
+      </geometry>
+    </collision>
   </link>
   <joint name="mast_j3x" type="revolute">
     <origin xyz="0 0 1.35" rpy="0 0 0" />
@@ -87,6 +111,12 @@
       <mass value="32.0" />
       <inertia ixx="5.090400000000001" ixy="0" ixz="0" iyy="5.090400000000001" iyz="0" izz="0.4608" />
     </inertial>
+    <collision>
+      <origin xyz="0.0 0.0 0.675" rpy="-0.0 0.0 0" />
+      <geometry>
+        <cylinder radius="0.12" length="1.11" />
+      </geometry>
+    </collision>
   </link>
   <joint name="mast_j4x" type="revolute">
     <origin xyz="0 0 1.35" rpy="0 0 0" />
@@ -109,6 +139,12 @@
       <mass value="25.0" />
       <inertia ixx="3.9218750000000004" ixy="0" ixz="0" iyy="3.9218750000000004" iyz="0" izz="0.25000000000000006" />
     </inertial>
+    <collision>
+      <origin xyz="0.0 0.0 0.675" rpy="-0.0 0.0 0" />
+      <geometry>
+        <cylinder radius="0.1" length="1.1500000000000001" />
+      </geometry>
+    </collision>
   </link>
   <joint name="mast_j5x" type="revolute">
     <origin xyz="0 0 1.35" rpy="0 0 0" />
@@ -131,6 +167,12 @@
       <mass value="18.0" />
       <inertia ixx="2.8066500000000003" ixy="0" ixz="0" iyy="2.8066500000000003" iyz="0" izz="0.14579999999999999" />
     </inertial>
+    <collision>
+      <origin xyz="0.0 0.0 0.675" rpy="-0.0 0.0 0" />
+      <geometry>
+        <cylinder radius="0.09" length="1.1700000000000002" />
+      </geometry>
+    </collision>
   </link>
   <joint name="mast_j6x" type="revolute">
     <origin xyz="0 0 1.35" rpy="0 0 0" />
@@ -178,6 +220,12 @@
       <mass value="25.0" />
       <inertia ixx="0.4" ixy="0" ixz="0" iyy="0.4" iyz="0" izz="0.6" />
     </inertial>
+    <collision>
+      <origin xyz="0 0 0.05" rpy="0 0 0" />
+      <geometry>
+        <box size="0.3 0.7 0.1" />
+      </geometry>
+    </collision>
   </link>
   <joint name="stage_slide" type="prismatic">
     <origin xyz="0.8 0 0.1" rpy="0 0 0" />
@@ -198,6 +246,12 @@
       <mass value="5.0" />
       <inertia ixx="0.05" ixy="0" ixz="0" iyy="0.06" iyz="0" izz="0.03" />
     </inertial>
+    <collision>
+      <origin xyz="0.0 0.0 0.07875" rpy="-0.0 0.0 0" />
+      <geometry>
+        <cylinder radius="0.065" length="0.027499999999999997" />
+      </geometry>
+    </collision>
   </link>
   <joint name="left_mount" type="fixed">
     <origin xyz="-0.25 0 0.15" rpy="0 0 3.141592653589793" />
@@ -210,6 +264,12 @@
       <mass value="5.76" />
       <inertia ixx="0.033" ixy="0" ixz="0" iyy="0.0333" iyz="0" izz="0.0123" />
     </inertial>
+    <collision>
+      <origin xyz="0.0 0.0 0.10125" rpy="-0.0 0.0 0" />
+      <geometry>
+        <cylinder radius="0.065" length="0.07250000000000001" />
+      </geometry>
+    </collision>
   </link>
   <joint name="left_iiwa_joint1" type="revolute">
     <origin xyz="0 0 0.1575" rpy="0 0 0" />
@@ -224,6 +284,12 @@
       <mass value="6.35" />
       <inertia ixx="0.0305" ixy="0" ixz="0" iyy="0.0304" iyz="0" izz="0.011" />
     </inertial>
+    <collision>
+      <origin xyz="0.0 0.10225 0.0" rpy="-1.5707963267948966 0.0 0" />
+      <geometry>
+        <cylinder radius="0.065" length="0.07449999999999998" />
+      </geometry>
+    </collision>
   </link>
   <joint name="left_iiwa_joint2" type="revolute">
     <origin xyz="0 0 0.2025" rpy="1.5707963267948966 0 3.141592653589793" />
@@ -238,6 +304,12 @@
       <mass value="3.5" />
       <inertia ixx="0.025" ixy="0" ixz="0" iyy="0.0238" iyz="0" izz="0.0076" />
     </inertial>
+    <collision>
+      <origin xyz="0.0 0.0 0.10775" rpy="-0.0 0.0 0" />
+      <geometry>
+        <cylinder radius="0.065" length="0.08549999999999999" />
+      </geometry>
+    </collision>
   </link>
   <joint name="left_iiwa_joint3" type="revolute">
     <origin xyz="0 0.2045 0" rpy="1.5707963267948966 0 3.141592653589793" />
@@ -252,6 +324,12 @@
       <mass value="3.5" />
       <inertia ixx="0.017" ixy="0" ixz="0" iyy="0.0164" iyz="0" izz="0.006" />
     </inertial>
+    <collision>
+      <origin xyz="0.0 0.09225 0.0" rpy="-1.5707963267948966 0.0 0" />
+      <geometry>
+        <cylinder radius="0.065" length="0.05449999999999999" />
+      </geometry>
+    </collision>
   </link>
   <joint name="left_iiwa_joint4" type="revolute">
     <origin xyz="0 0 0.2155" rpy="1.5707963267948966 0 0" />
@@ -266,6 +344,12 @@
       <mass value="3.5" />
       <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.0087" iyz="0" izz="0.00449" />
     </inertial>
+    <collision>
+      <origin xyz="0.0 0.0 0.10775" rpy="-0.0 0.0 0" />
+      <geometry>
+        <cylinder radius="0.065" length="0.08549999999999999" />
+      </geometry>
+    </collision>
   </link>
   <joint name="left_iiwa_joint5" type="revolute">
     <origin xyz="0 0.1845 0" rpy="-1.5707963267948966 3.141592653589793 0" />
@@ -302,7 +386,14 @@
     <axis xyz="0 0 1" />
     <limit lower="-3.0543261909900767" upper="3.0543261909900767" effort="40.0" velocity="2.36" />
   </joint>
-  <link name="left_tool" />
+  <link name="left_tool">
+    <collision>
+      <origin xyz="0.0 0.0 -0.07250000000000001" rpy="-0.0 0.0 0" />
+      <geometry>
+        <cylinder radius="0.052000000000000005" length="0.015000000000000013" />
+      </geometry>
+    </collision>
+  </link>
   <joint name="left_tool_joint" type="fixed">
     <origin xyz="0 0 0.14500000000000002" rpy="0 0 0" />
     <parent link="left_iiwa_link7" />
@@ -314,6 +405,12 @@
       <mass value="5.0" />
       <inertia ixx="0.05" ixy="0" ixz="0" iyy="0.06" iyz="0" izz="0.03" />
     </inertial>
+    <collision>
+      <origin xyz="0.0 0.0 0.07875" rpy="-0.0 0.0 0" />
+      <geometry>
+        <cylinder radius="0.065" length="0.027499999999999997" />
+      </geometry>
+    </collision>
   </link>
   <joint name="right_mount" type="fixed">
     <origin xyz="0.25 0 0.15" rpy="0 0 0" />
@@ -326,6 +423,12 @@
       <mass value="5.76" />
       <inertia ixx="0.033" ixy="0" ixz="0" iyy="0.0333" iyz="0" izz="0.0123" />
     </inertial>
+    <collision>
+      <origin xyz="0.0 0.0 0.10125" rpy="-0.0 0.0 0" />
+      <geometry>
+        <cylinder radius="0.065" length="0.07250000000000001" />
+      </geometry>
+    </collision>
   </link>
   <joint name="right_iiwa_joint1" type="revolute">
     <origin xyz="0 0 0.1575" rpy="0 0 0" />
@@ -340,6 +443,12 @@
       <mass value="6.35" />
       <inertia ixx="0.0305" ixy="0" ixz="0" iyy="0.0304" iyz="0" izz="0.011" />
     </inertial>
+    <collision>
+      <origin xyz="0.0 0.10225 0.0" rpy="-1.5707963267948966 0.0 0" />
+      <geometry>
+        <cylinder radius="0.065" length="0.07449999999999998" />
+      </geometry>
+    </collision>
   </link>
   <joint name="right_iiwa_joint2" type="revolute">
     <origin xyz="0 0 0.2025" rpy="1.5707963267948966 0 3.141592653589793" />
@@ -354,6 +463,12 @@
       <mass value="3.5" />
       <inertia ixx="0.025" ixy="0" ixz="0" iyy="0.0238" iyz="0" izz="0.0076" />
     </inertial>
+    <collision>
+      <origin xyz="0.0 0.0 0.10775" rpy="-0.0 0.0 0" />
+      <geometry>
+        <cylinder radius="0.065" length="0.08549999999999999" />
+      </geometry>
+    </collision>
   </link>
   <joint name="right_iiwa_joint3" type="revolute">
     <origin xyz="0 0.2045 0" rpy="1.5707963267948966 0 3.141592653589793" />
@@ -368,6 +483,12 @@
       <mass value="3.5" />
       <inertia ixx="0.017" ixy="0" ixz="0" iyy="0.0164" iyz="0" izz="0.006" />
     </inertial>
+    <collision>
+      <origin xyz="0.0 0.09225 0.0" rpy="-1.5707963267948966 0.0 0" />
+      <geometry>
+        <cylinder radius="0.065" length="0.05449999999999999" />
+      </geometry>
+    </collision>
   </link>
   <joint name="right_iiwa_joint4" type="revolute">
     <origin xyz="0 0 0.2155" rpy="1.5707963267948966 0 0" />
@@ -382,6 +503,12 @@
       <mass value="3.5" />
       <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.0087" iyz="0" izz="0.00449" />
     </inertial>
+    <collision>
+      <origin xyz="0.0 0.0 0.10775" rpy="-0.0 0.0 0" />
+      <geometry>
+        <cylinder radius="0.065" length="0.08549999999999999" />
+      </geometry>
+    </collision>
   </link>
   <joint name="right_iiwa_joint5" type="revolute">
     <origin xyz="0 0.1845 0" rpy="-1.5707963267948966 3.141592653589793 0" />
@@ -418,7 +545,14 @@
     <axis xyz="0 0 1" />
     <limit lower="-3.0543261909900767" upper="3.0543261909900767" effort="40.0" velocity="2.36" />
   </joint>
-  <link name="right_tool" />
+  <link name="right_tool">
+    <collision>
+      <origin xyz="0.0 0.0 -0.07250000000000001" rpy="-0.0 0.0 0" />
+      <geometry>
+        <cylinder radius="0.052000000000000005" length="0.015000000000000013" />
+      </geometry>
+    </collision>
+  </link>
   <joint name="right_tool_joint" type="fixed">
     <origin xyz="0 0 0.14500000000000002" rpy="0 0 0" />
     <parent link="right_iiwa_link7" />

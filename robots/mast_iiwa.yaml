@@ -32,3 +32,5 @@ position_limits: {}
 K_a_bounds:
   min_per_tau_lim: 1.0
   max_per_tau_lim: 12.0
+collision:                     # consecutive mast segments meet at a universal joint (two joints apart)
+  disabled_pairs: [[mast_seg0, mast_seg1], [mast_seg1, mast_seg2], [mast_seg2, mast_seg3], [mast_seg3, mast_seg4], [mast_seg4, mast_seg5], [mast_seg5, mast_seg6]]

@@ -9,6 +9,7 @@ task:
   position: [1.75, 0.0, 10.7]
   orientation: {rpy: [0, 1.5708, 0]}
   space: force
+  surface: {normal: [1, 0, 0]}   # the task wall (plane through task.position)
 wrench_set:
   type: simplex
   nominal: [100.0, 0.0, 0.0]
@@ -26,6 +27,8 @@ support:
   u_bounds: [-0.5, 0.5]
   v_bounds: [-0.5, 0.5]
   contact_point: [-0.2, 0.0, 10.6]
+  body: panel                  # a 1 m x 1 m panel, 5 cm thick (not a half-space: the mast stands behind it)
+  thickness: 0.05
 contact: {type: friction, rows: 3, mu: 0.3, pyramid_facets: 8}
 margins: {torque: 0.5, contact: 2.0, wrench_ball: 1.0}
 solver: {seed: 0}
