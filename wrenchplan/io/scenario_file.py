@@ -15,6 +15,8 @@ Format (every key but ``robot`` and ``duration`` optional)::
       - {frame: stage_end, force: [0, 300, 0], start: 0.2, duration: 0.3, shape: half_sine}
     gains: {stage_hz: 5.0, shape_hz: 5.0}    # stage lock / shape system bandwidths [Hz]
     saturate: true                           # clip tau_a to the torque limits
+    estimator: {imus: 2, modes: 4, method: map, tilt_noise_deg: 0.02, rate_noise_deg_s: 0.05,
+                training_duration: 30}       # optional: controllers on the IMU estimate of the mast
 """
 
 from __future__ import annotations
@@ -24,11 +26,12 @@ from pathlib import Path
 from ..errors import InputError
 from ..mast.controllers import CONTROLLERS
 from ..mast.robot import ARM_POSTURE
-from ..mast.scenarios import PLANES, PushSpec, ScenarioSpec, TrajectorySpec
+from ..mast.scenarios import PLANES, EstimatorSpec, PushSpec, ScenarioSpec, TrajectorySpec
 from .schema import Section, load_mapping
 
 KEYS = ("name", "robot", "duration", "dt", "record_every", "controllers", "initial", "trajectory",
-        "disturbance", "gains", "saturate")
+        "disturbance", "gains", "saturate", "estimator")
+ESTIMATOR_KEYS = ("imus", "modes", "method", "tilt_noise_deg", "rate_noise_deg_s", "training_duration", "seed")
 TRAJ_KEYS = ("type", "arm", "radius", "plane", "direction", "amplitude", "period", "ramp")
 PUSH_KEYS = ("frame", "force", "start", "duration", "shape")
 
@@ -63,6 +66,26 @@ def _pushes(raw, path: Path):
             shape=sec.string("shape", "half_sine", choices=("half_sine", "step")),
         ))
     return tuple(out)
+
+
+def _estimator(sec: Section):
+    """``estimator:`` (optional): the controllers run on the IMU estimate of the mast."""
+    from ..mast.estimation import METHODS
+
+    sec.allow(ESTIMATOR_KEYS)
+    d = EstimatorSpec()
+    imus = sec.number("imus", d.imus, integer=True, low=1)
+    if imus > 6:
+        raise sec.error("imus", f"at most 6 (one per moving mast segment), got {imus}")
+    modes = sec.number("modes", d.modes, integer=True, low=1)
+    if modes > 12:
+        raise sec.error("modes", f"at most 12 (the mast's degrees of freedom), got {modes}")
+    return EstimatorSpec(
+        imus=imus, modes=modes, method=sec.string("method", d.method, choices=tuple(METHODS)),
+        tilt_noise_deg=sec.number("tilt_noise_deg", d.tilt_noise_deg, low=0.0),
+        rate_noise_deg_s=sec.number("rate_noise_deg_s", d.rate_noise_deg_s, low=0.0),
+        training_duration=sec.number("training_duration", d.training_duration, positive=True),
+        seed=sec.number("seed", d.seed, integer=True, low=0))
 
 
 def read_scenario(path: Path) -> ScenarioSpec:
@@ -100,4 +123,5 @@ def read_scenario(path: Path) -> ScenarioSpec:
         record_every=sec.number("record_every", 10, low=1, integer=True),
         stage_hz=gains.number("stage_hz", 5.0, positive=True), shape_hz=gains.number("shape_hz", 5.0, positive=True),
         saturate=sec.boolean("saturate", True), source=str(path),
+        estimator=_estimator(sec.section("estimator")) if sec.has("estimator") else None,
     )

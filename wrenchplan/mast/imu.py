@@ -199,6 +199,11 @@ class ObservedController:
         self.rng = np.random.default_rng(seed)
         self.last_estimate = None
 
+    def __getattr__(self, name):  # the inner controller's attributes (e.g. its x_s reference)
+        if name in ("inner", "__setstate__"):
+            raise AttributeError(name)
+        return getattr(self.inner, name)
+
     def __call__(self, t, q, v, M, nle, ready=False):
         tilt, rate = self.reader.read(q, v, self.rng)
         qh, vh = self.observer.fill_state(q, v, tilt, rate)

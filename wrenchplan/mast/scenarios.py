@@ -58,6 +58,22 @@ class PushSpec:
 
 
 @dataclass(frozen=True)
+class EstimatorSpec:
+    """Run the controllers on the IMU estimate of the mast (thesis Sec. 2.3.4) instead of its true
+    state: ``imus`` IMUs placed by (2.24), ``modes`` POD modes, estimator ``method`` (2.25/2.26),
+    noise ``tilt_noise_deg`` [deg] / ``rate_noise_deg_s`` [deg/s], modes learnt from a training
+    excitation of ``training_duration`` [s] (plus as long with the proposed controller running)."""
+
+    imus: int = 2
+    modes: int = 4
+    method: str = "map"
+    tilt_noise_deg: float = 0.02
+    rate_noise_deg_s: float = 0.05
+    training_duration: float = 30.0
+    seed: int = 0
+
+
+@dataclass(frozen=True)
 class ScenarioSpec:
     """A simulation scenario (scenarios/*.yaml, see wrenchplan.io.scenario_file)."""
 
@@ -76,6 +92,7 @@ class ScenarioSpec:
     shape_hz: float = 5.0
     saturate: bool = True
     source: str = "<scenario>"
+    estimator: Optional[EstimatorSpec] = None
 
 
 @dataclass(frozen=True)
@@ -167,12 +184,15 @@ def _rms(e: np.ndarray) -> float:
 
 
 def run_controller(robot: MastRobot, spec: ScenarioSpec, name: str, q0: Optional[np.ndarray] = None,
-                   reference=None) -> ControllerRun:
-    """Simulate ``spec`` under controller ``name`` and measure EE and ``x_s`` errors."""
+                   reference=None, wrap=None) -> ControllerRun:
+    """Simulate ``spec`` under controller ``name`` and measure EE and ``x_s`` errors; ``wrap``
+    (e.g. :func:`estimated_state`) wraps the controller (it then sees estimated states)."""
     q0 = initial_state(robot, spec) if q0 is None else q0
     ref, desired = reference or build_reference(robot, q0, spec.trajectory, spec.duration, spec.dt)
     gains = default_gains(robot, q0, spec.stage_hz, spec.shape_hz)
     ctrl = make_controller(name, robot, ref, gains, q0, spec.saturate)
+    if wrap is not None:
+        ctrl = wrap(ctrl)
     frames = [(robot.rm.frame_id(p.frame, "disturbance.frame"), p) for p in spec.pushes]
     disturbance = (lambda t: [(fid, p.value(t)) for fid, p in frames]) if frames else None
     task_name = robot.model.frames[robot.task_frame].name
@@ -194,8 +214,41 @@ def run_controller(robot: MastRobot, spec: ScenarioSpec, name: str, q0: Optional
     return ControllerRun(name, sim, des, ee_err, xs_err, metrics)
 
 
+def estimated_state(robot: MastRobot, est: EstimatorSpec):
+    """``(wrap, info)``: ``wrap(controller)`` runs a controller on the IMU estimate of the mast
+    (:class:`~wrenchplan.mast.imu.ObservedController`), with modes, placement and estimator from a
+    modes study of ``est`` (:func:`~wrenchplan.mast.modes_study.run_modes_study`); ``info`` its summary."""
+    from .imu import ImuReader, ObservedController
+    from .modes_study import ModesStudySpec, run_modes_study
+
+    spec = ModesStudySpec(duration=est.training_duration, validation_duration=max(2.0, 0.25 * est.training_duration),
+                          seed=est.seed, r=est.modes, method=est.method, tilt_std=float(np.radians(est.tilt_noise_deg)),
+                          rate_std=float(np.radians(est.rate_noise_deg_s)), n_imus=est.imus, max_imus=est.imus,
+                          training="mixed", closed_loop_duration=est.training_duration)
+    study = run_modes_study(robot, spec)
+    observer = study.observer
+    row = study.row(est.imus)
+    info = {"imus": est.imus, "segments": [int(k) + 1 for k in observer.segments], "modes": est.modes,
+            "method": est.method, "predicted_rms_mm": 1e3 * row.predicted_rms[est.method],
+            "validation_rms_mm": 1e3 * row.measured_rms[est.method]}
+
+    def wrap(ctrl):
+        reader = ImuReader(robot.model, study.sensing, observer.segments)
+        return ObservedController(ctrl, robot.model, reader, observer, seed=est.seed)
+
+    return wrap, info
+
+
 def run_scenario(robot: MastRobot, spec: ScenarioSpec) -> Dict[str, ControllerRun]:
-    """Every controller of ``spec`` on the same initial state and reference."""
+    """Every controller of ``spec`` on the same initial state and reference (on the IMU
+    estimate of the mast when ``spec.estimator`` is set)."""
     q0 = initial_state(robot, spec)
     reference = build_reference(robot, q0, spec.trajectory, spec.duration, spec.dt)
-    return {name: run_controller(robot, spec, name, q0, reference) for name in spec.controllers}
+    wrap, info = estimated_state(robot, spec.estimator) if spec.estimator is not None else (None, None)
+    runs = {name: run_controller(robot, spec, name, q0, reference, wrap) for name in spec.controllers}
+    if info is not None:
+        for run in runs.values():
+            run.metrics.update({f"estimator_{k}": v for k, v in info.items() if not isinstance(v, (list, str))})
+            run.metrics["estimator_segments"] = ",".join(str(s) for s in info["segments"])
+            run.metrics["estimator_method"] = info["method"]
+    return runs
