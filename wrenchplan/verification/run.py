@@ -26,6 +26,7 @@ from typing import Optional
 import numpy as np
 
 from ..clearance import collision_model
+from ..collision import CONTACT_KINDS
 from ..errors import InputError
 from ..io.plan_file import load_plan
 from ..progress import progress
@@ -130,10 +131,11 @@ def dynamic_record(summary: Optional[SimulationSummary], error: Optional[str] = 
 
 
 def with_motion_clearance(dyn: dict, plan: VerifyPlan, qs: np.ndarray, every: int = 5) -> dict:
-    """The simulation's record with the clearance along the motion (issue 12): the worst of
-    every ``every``-th recorded state by the links' convex hulls, then that state by the
-    meshes. A collision on the way fails the simulation; a robot without collision geometry
-    gets a note. ``min_clearance`` [m], ``clearance_pair``, ``clearance_time`` [s]."""
+    """The simulation's record with the clearance along the motion (issue 12): the closest of
+    every ``every``-th recorded state over the pairs that may not touch, by the links' convex
+    hulls, then that state by the meshes. A collision on the way fails the simulation (the
+    tools' own contacts are the simulation's contact springs); a robot without collision
+    geometry gets a note. ``min_clearance`` [m], ``clearance_pair``, ``clearance_time`` [s]."""
     cm = collision_model(plan.model, plan.task)
     if cm is None:
         return dyn
@@ -142,15 +144,23 @@ def with_motion_clearance(dyn: dict, plan: VerifyPlan, qs: np.ndarray, every: in
         out["clearance_note"] = f"clearance along the motion not checked: {cm.reason}"
         return out
     idx = np.arange(0, len(qs), max(1, every))
-    i, _ = cm.worst_along([qs[k] for k in idx])
+    # the closest state over the pairs that may not touch (by the links' convex hulls), then
+    # that state by the meshes
+    dist = [cm.mesh_report(qs[k], exact=False).min_distance for k in idx]
+    i = int(np.argmin(dist))
     rep = cm.mesh_report(qs[idx[i]])
     out["min_clearance"] = None if not np.isfinite(rep.min_distance) else float(rep.min_distance)
     out["clearance_pair"] = list(rep.pair)
     dt = float(dyn.get("simulated_time") or 0.0) / max(len(qs) - 1, 1)
     out["clearance_time"] = float(idx[i] * dt)
-    if not rep.collision_free:
+    # the tools' contacts are the simulation's compliant springs (a tool pressed into its wall
+    # by f / k is the wall's compliance): only the pairs that may not touch count here
+    hits = [c for c in rep.collisions if c[0] not in CONTACT_KINDS]
+    if hits:
+        k, a, b, d = min(hits, key=lambda c: c[3])
         out["passed"] = False
-        out["failures"] = list(out.get("failures", [])) + [f"collision during the motion: {rep.summary()}"]
+        out["failures"] = list(out.get("failures", [])) + [
+            f"collision during the motion at t = {out['clearance_time']:.2f} s: {a} / {b} ({k}) {1e3 * d:.1f} mm"]
     return out
 
 
