@@ -122,7 +122,8 @@ def scenarios(robot):
     for path in sorted(glob.glob(str(ROOT / "scenarios" / "*.yaml"))):
         spec = read_scenario(Path(path))
         runs = run_scenario(robot, spec)
-        m = {n: {k: round(v, 4) for k, v in r.metrics.items()} for n, r in runs.items()}
+        m = {n: {k: (round(v, 4) if isinstance(v, (int, float)) else v) for k, v in r.metrics.items()}
+             for n, r in runs.items()}
         p = runs["proposed"].metrics
         ratio = {n: {"x_s": r.metrics["x_s_error_rms_mm"] / max(p["x_s_error_rms_mm"], 1e-12),
                      "ee": r.metrics["ee_error_rms_mm"] / max(p["ee_error_rms_mm"], 1e-12)}
