@@ -30,7 +30,7 @@ measured side by side in one run:
   part that grip moments add lies in the span of the constrained Jacobian rows and drops
   out, so ``Kbar^T`` vs ``Kbar`` does not change the blocks in this problem. Per vertex: ``tau_a,i = tau_a* - K_a dq_a,i +
   tau'_i``, ``f_c,i = f_c* + df_c,i``, slacks exactly as
-  :func:`wrenchplan.feasibility.check_vertices` computes them.
+  :func:`wrenchplan.feasibility.check_response` computes them.
 
   Two quantities of the reduced problem need more than the vertex responses, and get
   extra variable blocks instead of an inverse:
@@ -305,7 +305,7 @@ class DirectProblem:
         return tau, f_c, B_tau, B_c
 
     def slacks(self, xK, U) -> np.ndarray:
-        """Slacks ``(N, m)`` as :func:`wrenchplan.feasibility.check_vertices` computes them."""
+        """Slacks ``(N, m)`` as :func:`wrenchplan.feasibility.check_response` computes them."""
         m, t = self.model, self.task
         mg = t.margins
         tau, f_c, B_tau, B_c = self.vertex_response(xK, U)

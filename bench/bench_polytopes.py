@@ -6,8 +6,8 @@ In one run, on one machine, interleaved (A, B, A, B, ...) so that load changes h
     contact) at a fixed state of a reference task: :func:`wrenchplan.state_check.check_state`,
     i.e. ``K_geo`` (forces fixed in the world), ``Kbar``, both maps ``B_tau``, ``B_c``
     (:func:`compute_stiffness_maps`), the intersection ``W_e^tau``, ``W_e^c``, ``W_e`` with
-    vertices (:func:`compute_wrench_polytopes`, qhull) and the vertex inclusion check
-    (:func:`check_vertices`), plus the equilibrium residual and limit checks;
+    vertices (:func:`wrench_polytopes`, qhull) and the vertex inclusion check
+    (:func:`check_response`), plus the equilibrium residual and limit checks;
 (b) pycapacity's ``force_polytope(J, t_max, t_min, t_bias)`` for ONE fixed-base Panda
     (example-robot-data ``panda.urdf``, fingers locked: 7 arm joints, 3-row position
     Jacobian of ``panda_hand_tcp``, gravity bias) at the right arm's joint values of the state.
@@ -42,16 +42,17 @@ with warnings.catch_warnings():  # pycapacity imports numpy.matlib
     warnings.simplefilter("ignore")
     from pycapacity.robot import force_polytope
 
-from wrenchplan.analysis import analyze_state
+from wrenchplan.analysis import analyze_state, polytopes_of
 from wrenchplan.state_check import check_state, load_task_and_model
-from wrenchplan.feasibility import check_vertices
+from wrenchplan.feasibility import check_response
+from wrenchplan.response import TorqueBox, VertexResponse
 from wrenchplan.io.robot_file import example_robot_data_share
 import wrenchplan.polytope as wp_polytope
 from scipy.spatial import HalfspaceIntersection
 
 from wrenchplan.polytope import chebyshev_center
 from wrenchplan.stiffness import compute_stiffness_maps, effective_stiffness
-from wrenchplan.wrench_space import (box_halfspaces, clip_box, compute_wrench_polytopes,
+from wrenchplan.wrench_space import (box_halfspaces, clip_box, wrench_polytopes,
                                      mapped_contact_halfspaces, torque_halfspaces)
 
 from _common import RESULTS, ROOT, provenance, publish  # noqa: E402
@@ -127,8 +128,11 @@ def pieces(model, task, state):
     def stiffness_maps():
         compute_stiffness_maps(Kbar, J_e, model.act_idx, state.K_a, model.tau_lim, J_c)
 
+    response = VertexResponse.from_maps(maps, f_e0, state.tau_a, f_c0)
+    box = TorqueBox.of(model)
+
     def polytopes():
-        compute_wrench_polytopes(V, f_e0, state.tau_a, maps.B_tau, model.tau_min, model.tau_max, f_c0, maps.B_c, c)
+        wrench_polytopes(V, response, box, c)
 
     interiors = [chebyshev_center(A, b)[0] for A, b in Hn]
 
@@ -138,8 +142,7 @@ def pieces(model, task, state):
             HalfspaceIntersection(np.hstack([A, -b[:, None]]), x)
 
     def inclusion_check():
-        check_vertices(V, f_e0, state.tau_a, maps.B_tau, model.tau_min, model.tau_max,
-                       model.spec.actuated_joints, task.margins, f_c0, maps.B_c, c, torque_unit=model.torque_units)
+        check_response(V, response, box, task.margins, c)
 
     def analysis():
         analyze_state(model, task, state)
@@ -181,6 +184,12 @@ def bench_task(name: str, how: str, repeats: int, panda) -> dict:
     t_min = -t_max
 
     def wrenchplan_full():
+        """The W_e computation (the analysis and the polytopes; without the mesh clearance
+        check, which check_state adds since issue 12 and which is timed separately)."""
+        a = analyze_state(model, task, state)
+        polytopes_of(model, task, state, a)
+
+    def wrenchplan_check_state():
         check_state(model, task, state)
 
     def pycapacity_call():
@@ -191,11 +200,12 @@ def bench_task(name: str, how: str, repeats: int, panda) -> dict:
         gq = np.array(pin.computeGeneralizedGravity(pm, pd, qr))
         force_polytope(Jq, t_max, t_min, gq)
 
-    fns = {"wrenchplan.check_state": wrenchplan_full, "pycapacity.force_polytope": pycapacity_call,
+    fns = {"wrenchplan.W_e": wrenchplan_full, "wrenchplan.check_state+clearance": wrenchplan_check_state,
+           "pycapacity.force_polytope": pycapacity_call,
            "pycapacity.force_polytope+J+g": pycapacity_with_model}
     fns.update({f"wrenchplan.{k}": f for k, f in pieces(model, task, state).items()})
     stats, samples = time_interleaved(fns, repeats)
-    wp = np.array(samples["wrenchplan.check_state"])
+    wp = np.array(samples["wrenchplan.W_e"])
     pc = np.array(samples["pycapacity.force_polytope"])
     calls = [0]
     orig = wp_polytope.chebyshev_center
@@ -224,9 +234,9 @@ def bench_task(name: str, how: str, repeats: int, panda) -> dict:
         },
         "panda_q": qr,
         "timings": stats,
-        "ratio_wrenchplan_over_pycapacity": stats["wrenchplan.check_state"]["median_s"] / stats["pycapacity.force_polytope"]["median_s"],
+        "ratio_wrenchplan_over_pycapacity": stats["wrenchplan.W_e"]["median_s"] / stats["pycapacity.force_polytope"]["median_s"],
         "ratio_median_of_pairs": float(np.median(wp / pc)),
-        "ratio_vs_pycapacity_with_J_and_g": stats["wrenchplan.check_state"]["median_s"] / stats["pycapacity.force_polytope+J+g"]["median_s"],
+        "ratio_vs_pycapacity_with_J_and_g": stats["wrenchplan.W_e"]["median_s"] / stats["pycapacity.force_polytope+J+g"]["median_s"],
         "feasible": chk.verdict.accepted,
         "chebyshev_LP_calls_per_check_state": calls[0],
     }
@@ -237,22 +247,24 @@ def summary_markdown(res: dict) -> str:
     lines = ["### W_e computation: wrenchplan (dual Panda, n = 18, with support contact) vs pycapacity (one Panda, n = 7)", "",
              f"Median of {res['repeats']} interleaved runs after warm-up, time.perf_counter, {res['cpus']} CPUs, "
              f"load average {res['loadavg_start'][0]:.2f} at start. Goal: ratio <= 1.0.", "",
-             "| task | wrenchplan check_state [ms] | pycapacity force_polytope [ms] | ratio | ratio (median of pairs) | pycapacity incl. J, g [ms] |",
-             "|---|---|---|---|---|---|"]
+             "| task | wrenchplan W_e (analysis + polytopes) [ms] | pycapacity force_polytope [ms] | ratio | ratio (median of pairs) "
+             "| pycapacity incl. J, g [ms] | check_state incl. the mesh clearance check (issue 12) [ms] |",
+             "|---|---|---|---|---|---|---|"]
     for t in res["tasks"]:
         s = t["timings"]
-        lines.append(f"| {t['task']} | {ms(s['wrenchplan.check_state']['median_s'])} | {ms(s['pycapacity.force_polytope']['median_s'])} "
-                     f"| {t['ratio_wrenchplan_over_pycapacity']:.2f} | {t['ratio_median_of_pairs']:.2f} | {ms(s['pycapacity.force_polytope+J+g']['median_s'])} |")
-    lines += ["", "Where wrenchplan's time goes (median [ms]; `polytopes` = compute_wrench_polytopes: the W_e^d hull and the "
+        lines.append(f"| {t['task']} | {ms(s['wrenchplan.W_e']['median_s'])} | {ms(s['pycapacity.force_polytope']['median_s'])} "
+                     f"| {t['ratio_wrenchplan_over_pycapacity']:.2f} | {t['ratio_median_of_pairs']:.2f} | {ms(s['pycapacity.force_polytope+J+g']['median_s'])} "
+                     f"| {ms(s['wrenchplan.check_state+clearance']['median_s'])} |")
+    lines += ["", "Where wrenchplan's time goes (median [ms]; `polytopes` = wrench_polytopes: the W_e^d hull and the "
               "halfspace intersections W_e^tau, W_e^c, W_e with vertices, of which `qhull` = the three qhull calls alone; `LPs` = Chebyshev-centre "
               "LPs per check_state (fallback when f_e* is not inside); `analyze_state` = everything but the polytopes):", "",
-              "| task | K_geo | J + Kbar | maps | inclusion check | polytopes | of which qhull | LPs | analyze_state | check_state |",
+              "| task | K_geo | J + Kbar | maps | inclusion check | polytopes | of which qhull | LPs | analyze_state | W_e total |",
               "|---|---|---|---|---|---|---|---|---|---|"]
     for t in res["tasks"]:
         s = t["timings"]
         g = lambda k: ms(s[f"wrenchplan.{k}"]["median_s"])
         lines.append(f"| {t['task']} | {g('K_geo')} | {g('jacobians_and_Kbar')} | {g('stiffness_maps')} | {g('inclusion_check')} "
-                     f"| {g('polytopes')} | {g('polytopes.qhull_only')} | {t['chebyshev_LP_calls_per_check_state']} | {g('analyze_state')} | {g('check_state')} |")
+                     f"| {g('polytopes')} | {g('polytopes.qhull_only')} | {t['chebyshev_LP_calls_per_check_state']} | {g('analyze_state')} | {ms(s['wrenchplan.W_e']['median_s'])} |")
     return "\n".join(lines)
 
 

@@ -95,9 +95,9 @@ def test_direct_form_feasible_at_reduced_optimum_and_same_answer(tiny_setup):
     assert dire["cost"] <= red["cost"] * (1 + 1e-6) and dire["cost"] >= red["cost"] * (1 - 1e-2), (dire["cost"], red["cost"])
 
 
-def test_direct_slacks_match_check_vertices_off_the_optimum(tiny_setup):
+def test_direct_slacks_match_check_response_off_the_optimum(tiny_setup):
     """Away from any optimum (a random gain, a task whose vertices do not all fit), the
-    per-vertex slacks of the direct form are the ones check_vertices reports."""
+    per-vertex slacks of the direct form are the ones check_response reports."""
     task, model, st = tiny_setup
     big = replace(task, wrench_set=replace(task.wrench_set, vertices=task.wrench_set.nominal
                                            + 30.0 * (task.wrench_set.vertices - task.wrench_set.nominal)))

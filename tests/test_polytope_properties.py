@@ -24,7 +24,8 @@ from scipy.optimize import linprog
 from wrenchplan.errors import NumericalError
 from wrenchplan.polytope import box_halfspaces, polytope_from_halfspaces, polytope_from_vertices
 from wrenchplan.wrench_set import box_set, degeneracy
-from wrenchplan.wrench_space import compute_wrench_polytopes, section
+from wrenchplan.response import TorqueBox, VertexResponse
+from wrenchplan.wrench_space import section, wrench_polytopes
 
 SETTINGS = settings(max_examples=12, deadline=None, derandomize=True, database=None,
                     suppress_health_check=[HealthCheck.too_slow])
@@ -431,7 +432,8 @@ def test_torque_polytope_matches_direct_torque_limits(seed, limit):
     tau_min = -tau_max
     tau_a0 = rng.uniform(-0.5, 0.5, n_a) * min(limit, 10.0)
     desired = box_set(nominal, np.array([5.0, 5.0, 5.0]))
-    W = compute_wrench_polytopes(desired.vertices, nominal, tau_a0, B, tau_min, tau_max)
+    box = TorqueBox(tau_min, tau_max, tuple(f"j{k}" for k in range(n_a)), ("N m",) * n_a)
+    W = wrench_polytopes(desired.vertices, VertexResponse(nominal, tau_a0, B), box)
     lo, hi = W.clip_lower, W.clip_upper
     np.testing.assert_allclose(hi - nominal, 50.0)  # max(4 * 5 N, 50 N floor)
 

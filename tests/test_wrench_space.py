@@ -12,7 +12,8 @@ from wrenchplan.contacts import BilateralContact, FrictionContact, tangent_basis
 from wrenchplan.polytope import box_halfspaces, polytope_from_halfspaces, polytope_from_vertices
 from wrenchplan.stiffness import compute_stiffness_maps, effective_stiffness
 from wrenchplan.wrench_set import box_set
-from wrenchplan.wrench_space import compute_wrench_polytopes, section
+from wrenchplan.response import TorqueBox, VertexResponse
+from wrenchplan.wrench_space import section, wrench_polytopes
 
 from conftest import PANDA_READY, equilibrium_state
 
@@ -92,8 +93,8 @@ def _setup(model, contact, perturb_seed):
         model.jacobian(state.q, model.support_frame, contact.rows),
     )
     desired = box_set(f_e, np.array([5.0, 5.0, 5.0]))
-    polys = compute_wrench_polytopes(desired.vertices, f_e, state.tau_a, maps.B_tau, model.tau_min,
-                                     model.tau_max, state.f_c, maps.B_c, contact)
+    polys = wrench_polytopes(desired.vertices, VertexResponse.from_maps(maps, f_e, state.tau_a, state.f_c),
+                             TorqueBox.of(model), contact)
     direct = Direct(model, state, maps, f_e, contact, (polys.clip_lower, polys.clip_upper))
     return polys, direct
 

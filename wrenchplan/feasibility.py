@@ -131,12 +131,3 @@ def vertex_slacks(dF: np.ndarray, tau_a0: np.ndarray, B_tau: np.ndarray, f_c0, B
         f_c = f_c0 + dF @ B_c.T
         out[:, 2 * n_a:] = contact.slacks(f_c, margins.contact) - eps * contact.slack_gradient_norms(B_c)
     return out
-
-
-
-def check_vertices(vertices, nominal, tau_a0, B_tau, tau_min, tau_max, joint_names, margins=Margins(),
-                   f_c0=None, B_c=None, contact=None, torque_unit=None) -> FeasibilityCheck:
-    """Deprecated long form of :func:`check_response` (kept while callers move over)."""
-    units = tuple(torque_unit) if torque_unit is not None else ("N m",) * len(tau_a0)
-    response = VertexResponse(nominal, tau_a0, B_tau, f_c0, B_c if f_c0 is not None else None)
-    return check_response(vertices, response, TorqueBox(tau_min, tau_max, joint_names, units), margins, contact)

@@ -92,15 +92,6 @@ def wrench_polytopes(
     return WrenchPolytopes(desired, torque, cont, feasible, lo, hi)
 
 
-def compute_wrench_polytopes(desired_vertices, nominal, tau_a0, B_tau, tau_min, tau_max, f_c0=None, B_c=None,
-                             contact=None, clip=None) -> WrenchPolytopes:
-    """Deprecated long form of :func:`wrench_polytopes` (kept while callers move over)."""
-    response = VertexResponse(nominal, tau_a0, B_tau, f_c0, B_c if f_c0 is not None else None)
-    names = tuple(f"joint{k}" for k in range(len(tau_a0)))
-    return wrench_polytopes(desired_vertices, response, TorqueBox(tau_min, tau_max, names, ("N m",) * len(names)),
-                            contact, clip)
-
-
 def section(poly: Polytope, fixed: np.ndarray, values: np.ndarray, name: str) -> Polytope:
     """The slice ``{x in poly : x[fixed] = values}`` in the remaining coordinates.
 
