@@ -138,3 +138,23 @@ def test_solve_verify_joins_the_verdict_everywhere(tmp_path):
     assert ver["verdict"]["dynamic"]["passed"] and ver["verdict"]["nonlinear"]["passed"]
     assert load_plan(out).verdict().status == "verified"
     assert "VERDICT: VERIFIED" in (out / "report.md").read_text()
+
+
+def test_plan_of_a_parsed_mapping_stores_that_task(tmp_path):
+    """A task parsed from a modified mapping (as a map point is) is stored as solved, not as
+    its file on disk: the copy holds the varied value and the re-check agrees with the solve."""
+    import wrenchplan.api as wp
+    from wrenchplan.io.task_file import task_from_mapping
+
+    doc = yaml.safe_load(TINY_TASK.read_text())
+    doc["task"]["position"] = [0.2, 0.15, 0.5]
+    task = task_from_mapping(doc, TINY_TASK)
+    _, model = wp.load_task(TINY_TASK)
+    plan = wp.solve(task, model)
+    wp.write_solution(plan, tmp_path / "p")
+    stored = load_plan(tmp_path / "p")
+    assert list(stored.task.position) == [0.2, 0.15, 0.5]
+    assert stored.input_changes == ()
+    again = wp.check(stored.task, stored.model, stored.state())
+    assert again.verdict.status == plan.verdict.status
+    assert again.verdict.min_slack == pytest.approx(plan.verdict.min_slack, abs=1e-9)

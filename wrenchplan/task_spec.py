@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Optional, Tuple
+from typing import Mapping, Optional, Tuple
 
 import numpy as np
 
@@ -145,6 +145,8 @@ class TaskSpec:
         contact_point: preferred contact point for the IK, or ``None``.
         environment: the bodies the robot must keep clear of (support body, task object,
             obstacles; :mod:`wrenchplan.environment`), or ``None`` (nothing checked).
+        mapping: the task mapping this spec was parsed from (a map point's overrides
+            included): what a results folder stores as its task copy.
         source: the task file.
     """
 
@@ -161,6 +163,7 @@ class TaskSpec:
     contact_point: Optional[np.ndarray] = None
     source: str = "<task>"
     environment: Optional[Environment] = None
+    mapping: Optional[Mapping] = field(default=None, compare=False, repr=False)
 
     def __post_init__(self) -> None:
         for name in ("position", "orientation", "contact_point"):

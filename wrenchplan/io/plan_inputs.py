@@ -89,13 +89,15 @@ def planned_urdf_text(model) -> str:
     return Path(model.spec.urdf).read_text(encoding="utf-8")
 
 
-def write_inputs(folder: Path, final_folder: Path, task, model, task_mapping: Optional[dict] = None) -> dict:
+def write_inputs(folder: Path, final_folder: Path, task, model) -> dict:
     """Write ``inputs/`` into ``folder`` (the temporary output) and return the
-    ``solution.json["inputs"]`` record, with originals relative to ``final_folder``."""
+    ``solution.json["inputs"]`` record, with originals relative to ``final_folder``. The task
+    copy is the mapping the task was parsed from (``task.mapping``: a map point's varied
+    values included), not a re-read of its file."""
     sub = Path(folder) / INPUTS_DIR
     sub.mkdir(exist_ok=True)
     task_path = Path(task.source)
-    data = dict(task_mapping) if task_mapping is not None else load_mapping(task_path)
+    data = dict(task.mapping) if task.mapping is not None else load_mapping(task_path)
     data["robot"] = "robot.yaml"
     task_text = ("# copy of the task file this plan was solved from (robot: the planned robot spec)\n"
                  + yaml.safe_dump(data, sort_keys=False))

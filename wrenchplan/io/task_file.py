@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 from pathlib import Path
 
 import numpy as np
@@ -179,5 +180,5 @@ def task_from_mapping(data: dict, path: Path) -> TaskSpec:
         orientation=_orientation(t), task_rows=rows, wrench_set=wset, surface=surface,
         contact=_contact(sec.section("contact"), surface), margins=margins,
         solver=_solver(sec.section("solver", {})), contact_point=cp, source=str(path),
-        environment=parse_environment(sec, surface, position),
+        environment=parse_environment(sec, surface, position), mapping=copy.deepcopy(dict(data)),
     )
