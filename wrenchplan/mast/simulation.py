@@ -122,6 +122,9 @@ def simulate(
             pin.computeAllTerms(m, d, q, v)      # M, nle, g, joint Jacobians, placements
             pin.updateFramePlacements(m, d)
             M, nle = full_mass_matrix(d.M), d.nle.copy()
+        # the disturbance before the controller: a controller may leave robot.data at another
+        # state (e.g. the IMU estimate of ObservedController), the push acts at the true one
+        tau_d = generalized_force(robot, q, disturbance(t), ready=M is not None) if disturbance is not None else 0.0
         if controller is not None:
             tau_a = np.asarray(controller(t, q, v, M, nle, True), dtype=float)
         if k % record_every == 0:
@@ -130,8 +133,7 @@ def simulate(
             break
         tau = np.zeros(n)
         tau[act] = tau_a
-        if disturbance is not None:
-            tau += generalized_force(robot, q, disturbance(t), ready=M is not None)
+        tau += tau_d
         if integrator == "implicit":
             v = spd_solve(M + stiff, M @ v + dt * (tau - nle - K @ q))
         else:
