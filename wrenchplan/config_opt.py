@@ -19,7 +19,7 @@ import numpy as np
 from .cobyla import CobylaResult, Stall, minimize_cobyla
 from .clearance import collision_model
 from .config_problem import ConfigProblem, initial_contact_force
-from .config_terms import CAPACITY_BUFFER, CapacityPenalty
+from .config_terms import CapacityPenalty
 from .model import RobotModel
 from .task_spec import TaskSpec
 
@@ -121,7 +121,7 @@ def _penalty_free(problem: ConfigProblem, proj: "_Projection"):
         key = np.asarray(z, dtype=float).tobytes()
         if key not in seen:
             ev = problem.evaluate(proj(z)[0])
-            seen[key] = all(np.max(t.inequalities(problem, ev)) <= CAPACITY_BUFFER for t in capacity)
+            seen[key] = all(t.fits(problem, ev) for t in capacity)
         return seen[key]
 
     return ready

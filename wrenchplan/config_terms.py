@@ -60,3 +60,7 @@ class CapacityPenalty:
 
     def value(self, problem, ev) -> float:
         return self.weight * np.sum(np.maximum(self.inequalities(problem, ev), 0.0) ** 2)
+
+    def fits(self, problem, ev) -> bool:
+        """Every vertex fits at ``K_a`` (slacks >= 0; the optimisers' buffer not required)."""
+        return float(np.max(self.inequalities(problem, ev))) <= CAPACITY_BUFFER

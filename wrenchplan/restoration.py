@@ -28,7 +28,7 @@ from .bounds import Infeasibility, tool_joint_bound
 from .cobyla import CobylaResult
 from .config_opt import ConfigResult, polish_equalities, solve_configuration
 from .config_problem import ConfigProblem, initial_contact_force
-from .config_terms import CAPACITY_BUFFER, CapacityPenalty
+from .config_terms import CapacityPenalty
 from .ik import IKResult
 from .model import RobotModel
 from .progress import progress
@@ -123,7 +123,7 @@ def _stuck(model: RobotModel, task: TaskSpec, config: ConfigResult, terms) -> bo
         return False
     problem = ConfigProblem(model, task, terms)
     ev = problem.evaluate(problem.pack(config.q, config.f_c))
-    return any(float(np.max(t.inequalities(problem, ev))) > CAPACITY_BUFFER for t in capacity)
+    return not all(t.fits(problem, ev) for t in capacity)
 
 
 def _skipped(x: np.ndarray, cost: float, violation: float) -> CobylaResult:
