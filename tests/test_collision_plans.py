@@ -58,14 +58,3 @@ def test_robot_without_collision_geometry_gets_a_note(tiny):
     assert v.clearance is not None and not v.clearance["ran"]
     assert v.notes and "clearance not checked" in v.notes[0]
     assert v.to_dict()["notes"] == list(v.notes)
-
-
-def test_cli_warns_when_the_clearance_check_cannot_run(tmp_path):
-    """The warning reaches the terminal even with -q (only progress is silenced)."""
-    from click.testing import CliRunner
-
-    from wrenchplan.cli.main import cli
-
-    res = CliRunner().invoke(cli, ["solve", str(TINY_TASK), "--out", str(tmp_path / "o"), "-q"])
-    assert res.exit_code == 0, res.output
-    assert "clearance check cannot run" in res.stderr

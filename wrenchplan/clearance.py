@@ -10,7 +10,6 @@ process (fitting the capsules costs seconds; afterwards a capsule evaluation cos
 from __future__ import annotations
 
 import hashlib
-import logging
 import pickle
 import warnings
 import weakref
@@ -19,7 +18,6 @@ from typing import Optional
 import numpy as np
 
 _CACHE: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
-log = logging.getLogger("wrenchplan")
 
 
 def collision_model(model, task):
@@ -35,8 +33,7 @@ def collision_model(model, task):
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             cm = CollisionModel.from_robot(model, task.environment, disabled_pairs=pairs)
-        for w in caught:  # once per model and environment, on the project's logger (stderr)
-            log.warning("warning: %s", w.message)
+        cm.warnings = tuple(str(w.message) for w in caught)
         per_model[key] = cm
     return per_model[key]
 
