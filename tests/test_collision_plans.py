@@ -58,3 +58,16 @@ def test_robot_without_collision_geometry_gets_a_note(tiny):
     assert v.clearance is not None and not v.clearance["ran"]
     assert v.notes and "clearance not checked" in v.notes[0]
     assert v.to_dict()["notes"] == list(v.notes)
+
+
+def test_cli_warns_when_the_clearance_check_cannot_run(tmp_path):
+    """The table says so (a verdict note), for the plan and for a re-check of its folder."""
+    from click.testing import CliRunner
+
+    from wrenchplan.cli.main import cli
+
+    res = CliRunner().invoke(cli, ["solve", str(TINY_TASK), "--out", str(tmp_path / "o"), "-q"])
+    assert res.exit_code == 0, res.output
+    assert "WARNING: clearance not checked" in res.stdout
+    res = CliRunner().invoke(cli, ["check-polytope", str(tmp_path / "o")])
+    assert res.exit_code == 0 and "WARNING: clearance not checked" in res.stdout

@@ -30,10 +30,11 @@ def collision_model(model, task):
     if key not in per_model:
         from .collision import CollisionModel
 
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("always")
+        # the "no collision geometry" warning reaches the user as the verdict's note (tables,
+        # solution.json, report), tied to the result, not as a stray line on stderr
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UserWarning)
             cm = CollisionModel.from_robot(model, task.environment, disabled_pairs=pairs)
-        cm.warnings = tuple(str(w.message) for w in caught)
         per_model[key] = cm
     return per_model[key]
 

@@ -40,6 +40,7 @@ def check_table(summary: dict) -> str:
                  f"surface error {sc['contact_surface_error']:.2e} m, min eig Kbar {sc['Kbar_min_eig']:.1f}, K_e {sc['K_e_min_eig']:.1f}")
     if summary["state_problems"]:
         lines.append("NOT A VALID PLAN: " + "; ".join(summary["state_problems"]))
+    lines += [f"WARNING: {n}" for n in summary["verdict"].get("notes", [])]
     for change in summary.get("input_changes", []):
         lines.append("CHANGED INPUT: " + change)
     return "\n".join(lines)
@@ -57,6 +58,7 @@ def plan_table(record: dict, out_dir) -> str:
                      f" binding {b['constraint']} (vertex {b['vertex']})")
         if r["state_problems"]:
             lines.append(" " * 13 + "problems: " + "; ".join(r["state_problems"]))
+        lines += [" " * 13 + f"WARNING: {n}" for n in r["verdict"].get("notes", [])]
     t = record["timings"]
     lines.append("time [s]: " + ", ".join(f"{k} {v:.2f}" for k, v in t.items()))
     e = record["evaluations"]
