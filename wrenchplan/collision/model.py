@@ -271,18 +271,17 @@ class CollisionModel:
                                by_kind, tuple(sorted(collisions, key=lambda c: c[3])), depth)
 
     def worst_along(self, qs: Sequence[np.ndarray], exact: bool = False) -> Tuple[int, ClearanceReport]:
-        """The state of a motion ``qs`` (e.g. ``verify --simulate``'s samples) with the deepest
-        collision or else the smallest distance, and its report (hulls by default: ~1 ms a state)."""
+        """The state of a motion ``qs`` (e.g. ``verify --simulate``'s samples) where the bodies
+        that may not touch come closest (the deepest penetration first: a negative distance),
+        and its report (hulls by default: conservative, ~0.3 ms a state). The tools' own
+        contacts do not count: along a simulated motion they are the contact springs."""
         best, best_key = (0, ClearanceReport(False, self.reason)), np.inf
         for i, q in enumerate(qs):
             rep = self.mesh_report(q, exact)
             if not rep.ran:
                 return i, rep
-            key = min([c[3] for c in rep.collisions] + [rep.min_distance])
-            if not rep.collision_free:
-                key -= 1e3  # any collision is worse than any clear state
-            if key < best_key:
-                best, best_key = (i, rep), key
+            if rep.min_distance < best_key:
+                best, best_key = (i, rep), rep.min_distance
         return best
 
     def repulsion_terms(self, q: np.ndarray, clearance: float, gain: float) -> Tuple[np.ndarray, np.ndarray]:

@@ -7,6 +7,8 @@ from typing import Mapping, Optional, Tuple
 
 import numpy as np
 
+from .pairs import CONTACT_KINDS
+
 
 @dataclass(frozen=True)
 class ClearanceReport:
@@ -37,6 +39,11 @@ class ClearanceReport:
     by_kind: Mapping[str, Tuple[float, Tuple[str, str]]] = field(default_factory=dict)
     collisions: Tuple[Tuple[str, str, str, float], ...] = ()
     contact_depth: Mapping[str, float] = field(default_factory=dict)
+
+    @property
+    def obstructions(self) -> Tuple[Tuple[str, str, str, float], ...]:
+        """The collisions between bodies that may not touch (the tools' own contacts left out)."""
+        return tuple(c for c in self.collisions if c[0] not in CONTACT_KINDS)
 
     @property
     def collision_free(self) -> bool:

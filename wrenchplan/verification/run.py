@@ -26,7 +26,6 @@ from typing import Optional
 import numpy as np
 
 from ..clearance import collision_model
-from ..collision import CONTACT_KINDS
 from ..errors import InputError
 from ..io.plan_file import load_plan
 from ..progress import progress
@@ -144,10 +143,7 @@ def with_motion_clearance(dyn: dict, plan: VerifyPlan, qs: np.ndarray, every: in
         out["clearance_note"] = f"clearance along the motion not checked: {cm.reason}"
         return out
     idx = np.arange(0, len(qs), max(1, every))
-    # the closest state over the pairs that may not touch (by the links' convex hulls), then
-    # that state by the meshes
-    dist = [cm.mesh_report(qs[k], exact=False).min_distance for k in idx]
-    i = int(np.argmin(dist))
+    i, _ = cm.worst_along([qs[k] for k in idx])
     rep = cm.mesh_report(qs[idx[i]])
     out["min_clearance"] = None if not np.isfinite(rep.min_distance) else float(rep.min_distance)
     out["clearance_pair"] = list(rep.pair)
@@ -155,9 +151,8 @@ def with_motion_clearance(dyn: dict, plan: VerifyPlan, qs: np.ndarray, every: in
     out["clearance_time"] = float(idx[i] * dt)
     # the tools' contacts are the simulation's compliant springs (a tool pressed into its wall
     # by f / k is the wall's compliance): only the pairs that may not touch count here
-    hits = [c for c in rep.collisions if c[0] not in CONTACT_KINDS]
-    if hits:
-        k, a, b, d = min(hits, key=lambda c: c[3])
+    if rep.obstructions:
+        k, a, b, d = min(rep.obstructions, key=lambda c: c[3])
         out["passed"] = False
         out["failures"] = list(out.get("failures", [])) + [
             f"collision during the motion at t = {out['clearance_time']:.2f} s: {a} / {b} ({k}) {1e3 * d:.1f} mm"]
