@@ -127,16 +127,15 @@ class RobotModel:
         self.q_lower, self.q_upper = lower, upper
         self.tau_min, self.tau_max = tau_min, tau_max
 
+    def is_prismatic(self, name: str) -> bool:
+        """Whether the 1-DoF joint ``name`` is prismatic (else revolute)."""
+        short = self.model.joints[self.model.getJointId(name)].shortname()
+        return short in ("JointModelPX", "JointModelPY", "JointModelPZ") or "Prismatic" in short
+
     @property
     def torque_units(self) -> Tuple[str, ...]:
         """``"N m"`` for revolute, ``"N"`` for prismatic actuated joints."""
-        m = self.model
-        units = []
-        for name in self.spec.actuated_joints:
-            short = m.joints[m.getJointId(name)].shortname()
-            prismatic = short in ("JointModelPX", "JointModelPY", "JointModelPZ") or "Prismatic" in short
-            units.append("N" if prismatic else "N m")
-        return tuple(units)
+        return tuple("N" if self.is_prismatic(name) else "N m" for name in self.spec.actuated_joints)
 
     @property
     def tau_lim(self) -> np.ndarray:

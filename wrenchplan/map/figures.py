@@ -15,6 +15,7 @@ import numpy as np  # noqa: E402
 from matplotlib.colors import BoundaryNorm, ListedColormap, TwoSlopeNorm  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
 
+from ..io.atomic import atomic_file  # noqa: E402
 from .dataset import CODES  # noqa: E402
 
 MARKERS = {"unreachable": ("x", "k"), "error": ("*", "m"), "not computed": (".", "0.5")}
@@ -134,10 +135,9 @@ def write_figures(ds, folder: Path) -> List[Path]:
     folder.mkdir(parents=True, exist_ok=True)
     fig = figure_map_1d(ds) if ds["status"].ndim == 1 else figure_map_2d(ds)
     path = folder / "map.png"
-    tmp = folder / ".map.png.tmp.png"
     try:
-        fig.savefig(tmp, dpi=110)
+        with atomic_file(path, suffix=".png") as tmp:
+            fig.savefig(tmp, dpi=110)
     finally:
         plt.close(fig)
-    tmp.replace(path)
     return [path]

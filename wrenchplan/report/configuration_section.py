@@ -107,11 +107,7 @@ def configuration_blocks(a, geo: RobotGeometry, to_figure) -> list:
 
 def flex_unit(model) -> str:
     """Unit of ``q_f``: rad for revolute flexible joints, m for prismatic ones."""
-    pm = model.model
-    kinds = set()
-    for name in model.spec.flexible_joints:
-        shortname = pm.joints[pm.getJointId(name)].shortname()
-        kinds.add("m" if shortname.startswith("JointModelP") else "rad")
+    kinds = {"m" if model.is_prismatic(name) else "rad" for name in model.spec.flexible_joints}
     return "/".join(sorted(kinds)) if kinds else "rad"
 
 

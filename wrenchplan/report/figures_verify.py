@@ -11,6 +11,8 @@ from typing import Dict
 import numpy as np
 from matplotlib.figure import Figure
 
+from .configuration_section import flex_unit
+
 AXES = ("x", "y", "z", "mx", "my", "mz")
 KIND_LABEL = {"torque": "joint torque slack", "contact": "support slack"}
 
@@ -136,8 +138,7 @@ def _base(sim, model, title: str) -> Figure:
     ax = fig.add_subplot()
     for j, name in enumerate(model.spec.flexible_joints):
         ax.plot(r.t, r.q_f[:, j], label=name)
-    unit = "m" if all(u == "N" for u in model.torque_units) else "rad"
-    ax.set_ylabel(f"q_f [{unit}]")
+    ax.set_ylabel(f"q_f [{flex_unit(model)}]")  # the flexible joints' unit (not the actuated ones')
     ax.set_xlabel("t [s]")
     ax.set_title(f"{title}: base deflection")
     ax.legend(fontsize=8)
