@@ -22,11 +22,10 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Iterable, Optional, Tuple
 
-from .state_check import PolytopeCheck, check_state
+from .state_check import PolytopeCheck, check_state, load_task_and_model
 from .io.atomic import atomic_output_dir, check_writable
 from .io.plan_file import StoredPlan, load_plan
 from .io.robot_file import read_robot_spec
-from .io.task_file import read_task
 from .model import RobotModel
 from .algorithm import Plan, solve_task
 from .state import State
@@ -35,8 +34,7 @@ from .task_spec import TaskSpec
 
 def load_task(path) -> Tuple[TaskSpec, RobotModel]:
     """Read a task file and build the robot model it names (``robot:`` key)."""
-    task = read_task(Path(path))
-    return task, RobotModel(read_robot_spec(task.robot_file))
+    return load_task_and_model(Path(path))
 
 
 def load_robot(path) -> RobotModel:
@@ -51,7 +49,7 @@ def solve(task, model: Optional[RobotModel] = None, warm_start=None) -> Plan:
     if not isinstance(task, TaskSpec):
         task, model = load_task(task)
     elif model is None:
-        model = RobotModel(read_robot_spec(task.robot_file))
+        model = load_robot(task.robot_file)
     return solve_task(task, model, warm_start)
 
 
@@ -68,8 +66,7 @@ def write_solution(plan: Plan, out_dir, overwrite: bool = False, formats: Iterab
     from .io.solution_file import write_plan
 
     out_dir = Path(out_dir)
-    check_writable(out_dir, overwrite)
-    with atomic_output_dir(out_dir, overwrite) as tmp:
+    with atomic_output_dir(out_dir, overwrite) as tmp:  # refuses an existing out_dir unless overwrite
         record = write_plan(plan, tmp, formats, final_folder=out_dir)
         if report:
             from .report.build import build_report
@@ -94,7 +91,7 @@ def write_verification(result, out_dir, overwrite: bool = False, figures: bool =
     from .report.figures_verify import verify_figures
 
     out_dir = Path(out_dir)
-    check_writable(out_dir, overwrite)
+    check_writable(out_dir, overwrite)  # before drawing the figures
     figs = verify_figures(result) if figures else {}
     with atomic_output_dir(out_dir, overwrite) as tmp:
         return write_verify_output(tmp, result, figs)

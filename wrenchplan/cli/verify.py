@@ -9,7 +9,7 @@ from pathlib import Path
 import click
 import numpy as np
 
-from ..io.atomic import atomic_output_dir, check_writable
+from ..io.atomic import check_writable
 from ..io.results import dumps
 from ..errors import InputError
 from .options import json_option, library_errors, out_option, overwrite_option, verbosity_options
@@ -118,8 +118,8 @@ def verify(folder, samples, seed, simulate, state, dt, support_stiffness, suppor
     Exit code 0: verified, 1: infeasible, fails-nonlinear or fails-simulation (also when the
     simulation cannot model the plan; the static check is still reported), 2: bad input.
     """
-    from ..io.verify_output import write_verify_output
-    from ..report.figures_verify import verify_figures
+    from ..api import write_verification
+    from ..io.plan_file import VERIFY_FOLDERS
     from ..verification.contact_model import ContactParams
     from ..verification.controller import ControllerGains
     from ..verification.run import SimulationOptions, verify_solution
@@ -131,7 +131,7 @@ def verify(folder, samples, seed, simulate, state, dt, support_stiffness, suppor
                         ("--reference-bandwidth", reference_bandwidth)):
         if value < 0 or not np.isfinite(value):
             raise click.BadParameter("must be >= 0", param_hint=name)
-    default_out = Path(folder) / ("verify" if state == "optimized" else "verify_unoptimized")
+    default_out = Path(folder) / VERIFY_FOLDERS[state]
     out_dir = Path(out) if out is not None else default_out
     check_writable(out_dir, overwrite)
     options = SimulationOptions(dt=dt, support=ContactParams(support_stiffness, support_damping, rot_stiffness,
@@ -147,9 +147,7 @@ def verify(folder, samples, seed, simulate, state, dt, support_stiffness, suppor
         if exc.file is None and exc.key in FLAGS:  # a library key that is one of our options
             raise click.BadParameter(exc.reason, param_hint=FLAGS[exc.key]) from None
         raise
-    figures = {} if no_figures else verify_figures(result)
-    with atomic_output_dir(out_dir, overwrite) as tmp:
-        summary = write_verify_output(tmp, result, figures)
+    summary = write_verification(result, out_dir, overwrite, figures=not no_figures)
     summary["out"] = str(out_dir)
     click.echo(dumps(summary) if as_json else _table(summary))
     sys.exit(0 if result.verdict.accepted else 1)
