@@ -122,6 +122,9 @@ class CollisionModel:
         self._kind_idx = {k: np.flatnonzero(kinds == k) for k in self.row_kinds}
         self._offset = np.array([self.depth[k] if k in CONTACT_KINDS else 0.0 for k in self.row_kinds])
         self._is_contact = np.array([k in CONTACT_KINDS for k in self.row_kinds], dtype=bool)
+        # per pair: may it not touch at all, and the distance a tool contact may reach (-depth)
+        self._free = np.array([p.kind not in CONTACT_KINDS for p in self.pairs], dtype=bool)
+        self._contact_d0 = np.array([-self.depth[p.kind] if p.kind in CONTACT_KINDS else 0.0 for p in self.pairs])
 
     @classmethod
     def from_robot(cls, robot, environment: Optional[Environment] = None, support_frame=None, task_frame=None,
@@ -259,7 +262,7 @@ class CollisionModel:
             by_kind[kind] = (float(d[k]), (self.pairs[k].name_a, self.pairs[k].name_b))
             limit = -self.depth[kind] if kind in CONTACT_KINDS else 0.0
             collisions += [(kind, self.pairs[i].name_a, self.pairs[i].name_b, float(d[i])) for i in idx if d[i] < limit]
-        free = np.array([p.kind not in CONTACT_KINDS for p in self.pairs], dtype=bool)
+        free = self._free
         depth = {k: v for k, v in self.depth.items() if k in self._kind_idx}
         if not free.any():
             return ClearanceReport(True, "", by_kind=by_kind, collisions=tuple(collisions), contact_depth=depth)
@@ -288,7 +291,7 @@ class CollisionModel:
         """Repulsive generalized force ``f = -dU/dq`` [N m] and its Gauss-Newton stiffness [N m/rad]
         of ``U = gain/2 sum (d0 - d)_+^2`` by the capsules (:func:`.repulsion.repulsion_terms`)."""
         d = self.capsule_distances(q)
-        d0 = np.array([-self.depth[p.kind] if p.kind in CONTACT_KINDS else clearance for p in self.pairs])
+        d0 = np.where(self._free, clearance, self._contact_d0)
         return repulsion_terms(self.model, self.data, self.capsule_geometry, self._cgd.distanceResults,
                                self.pairs, d, d0, np.asarray(q, dtype=float), gain)
 

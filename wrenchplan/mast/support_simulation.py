@@ -27,7 +27,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..model import RobotModel
-from ..stiffness import compute_stiffness_maps
+from ..analysis import linearize
 from .controllers import ArmReference, ProposedController, default_gains
 from .robot import MastRobot
 from .simulation import simulate
@@ -77,10 +77,7 @@ def run_force_ramp(robot: MastRobot, rm: RobotModel, q_star, tau_star, f_c_star,
     K_a = np.asarray(K_a, float)
     K_a = np.diag(K_a) if K_a.ndim == 1 else K_a
     e, c = robot.task_frame, robot.support_frame
-    Kg = rm.geometric_stiffness(q_star, f_c_star, f_e_star).total
-    Kbar = rm.K_f_full() + rm.embed_actuated(K_a) + Kg
-    maps = compute_stiffness_maps(Kbar, rm.jacobian(q_star, e, 3), rm.act_idx, K_a, rm.tau_lim,
-                                  rm.jacobian(q_star, c, len(f_c_star)))
+    _, maps = linearize(rm, q_star, f_c_star, f_e_star, K_a, 3, len(f_c_star))
     ff = maps.S_pinv @ maps.Lambda                       # tau' per unit df_e (3.32)
     q0 = q_star + maps.B_q @ (-f_e_star)                 # the plan's state at f_e = 0 (linear map)
     pin.framesForwardKinematics(robot.model, robot.data, q_star)
