@@ -19,6 +19,8 @@ from wrenchplan.ik import IKTarget, solve_pmi_ik
 from wrenchplan.io.environment_file import read_srdf_disabled_pairs
 from wrenchplan.io.robot_file import example_robot_data_share
 
+from conftest import ROOT
+
 SRDF = "example-robot-data/robots/panda_description/srdf/panda.srdf"
 L, R = "left_panda_joint", "right_panda_joint"
 
@@ -211,3 +213,20 @@ def test_pairs_colliding_at_a_reference_configuration_can_be_disabled(dual_panda
         auto = CollisionModel.from_robot(dual_panda, None, disable_colliding_at=q)
     assert auto.mesh_report(q).collision_free and ("left_panda_link5", "left_panda_hand") in auto.auto_disabled
     assert set(map(frozenset, auto.auto_disabled)) <= set(map(frozenset, srdf_pairs))  # the SRDF disables them too
+
+
+def test_distances_do_not_depend_on_earlier_queries(dual_panda):
+    # pinocchio turns on GJK's cached guess; with it a capsule-cylinder distance depended on
+    # the previous query by up to GJK's tolerance (1e-6 m), and the same task solved twice in
+    # one process gave other plans
+    from wrenchplan.clearance import collision_model
+    from wrenchplan.io.task_file import read_task
+
+    task = read_task(ROOT / "tasks" / "extra" / "impossible_wrist.yaml")
+    cm = collision_model(dual_panda, task)
+    q0 = pin.neutral(dual_panda.model)
+    first = cm.capsule_distances(q0).copy()
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        cm.capsule_distances(q0 + 0.3 * rng.standard_normal(len(q0)))
+    np.testing.assert_array_equal(cm.capsule_distances(q0), first)

@@ -71,3 +71,37 @@ def test_projection_reaches_the_equalities(dual_panda):
     # the friction start has the preload along the inward normal
     f_c = prob.unpack(z0)[1]
     assert f_c @ task.contact.normal >= task.margins.contact + 5.0 - 1e-9
+
+
+@pytest.mark.parametrize("name", ["bilateral_I", "friction_II", "extra/pipe_grasp_6d"])
+def test_chart_points_lie_on_the_equalities_and_start_tangent(dual_panda, name):
+    from wrenchplan.config_chart import Chart
+
+    task = read_task(TASKS / f"{name}.yaml")
+    prob = ConfigProblem(dual_panda, task)
+    from wrenchplan.seeding import initial_guess
+
+    ik = initial_guess(dual_panda, task)
+    z0 = polish_equalities(prob, prob.pack(ik.q, initial_contact_force(prob, ik.q)))
+    D = np.concatenate([np.full(dual_panda.nv, 0.5), np.full(prob.n_c, 0.3)])
+    chart = Chart(prob, z0, D)
+    assert chart.dim == len(z0) - prob.n_eq  # a full-rank equality Jacobian: n - m coordinates
+    np.testing.assert_allclose(chart(np.zeros(chart.dim))[0], z0)
+    rng = np.random.default_rng(5)
+    ys = [0.3 * rng.standard_normal(chart.dim) for _ in range(3)]
+    points = [chart(y) for y in ys]
+    for z, residual in points:
+        assert residual < 1e-6 and np.abs(prob.equalities(z)).max() < 1e-6
+    # z(y) is a function of y alone: a fresh chart queried in the other order gives the same points
+    again = Chart(prob, z0, D)
+    for y, (z, _) in reversed(list(zip(ys, points))):
+        np.testing.assert_array_equal(again(y)[0], z)
+    # the chart starts along the tangent plane: dz/dy(0) = D T, and J(z0) D T = 0
+    h = 1e-5
+    for k in range(3):
+        e = np.zeros(chart.dim)
+        e[k] = h
+        dz = (chart(e)[0] - chart(-e)[0]) / (2 * h)
+        np.testing.assert_allclose(dz, D * chart.T[:, k], atol=1e-5)
+    J = prob.equality_jacobian(z0)
+    assert np.abs(J @ (D[:, None] * chart.T)).max() < 1e-8 * np.abs(J).max()

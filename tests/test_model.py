@@ -178,3 +178,25 @@ def test_K_f_full_and_embed_actuated(dual_panda):
     np.testing.assert_array_equal(E[:, m.flex_idx], 0.0)
     # tau_lim: Panda efforts 87 / 12 N m
     np.testing.assert_array_equal(m.tau_lim, [87.0] * 4 + [12.0] * 3 + [87.0] * 4 + [12.0] * 3)
+
+
+@pytest.mark.parametrize("with_contact", [True, False])
+def test_one_pass_geometric_stiffness_equals_the_sum_of_its_parts(dual_panda, with_contact):
+    rng = np.random.default_rng(11)
+    for _ in range(3):
+        q = np.clip(dual_panda.neutral() + 0.5 * rng.standard_normal(dual_panda.nv), dual_panda.q_lower, dual_panda.q_upper)
+        f_c = rng.normal(0, 40, 6) if with_contact else None
+        f_e = rng.normal(0, 30, 6)
+        parts = dual_panda.geometric_stiffness(q, f_c, f_e)
+        total = dual_panda.geometric_stiffness_total(q, f_c, f_e)
+        np.testing.assert_allclose(total, parts.total, atol=1e-9 * np.abs(parts.total).max())
+        # the kinematics left behind are those of q (the optimisers read Jacobians from them)
+        np.testing.assert_allclose(dual_panda.current_jacobian(dual_panda.task_frame, 6),
+                                   dual_panda.jacobian(q, dual_panda.task_frame, 6), atol=1e-12)
+
+
+def test_static_torque_leaves_the_frame_placements_of_q(dual_panda):
+    q = dual_panda.neutral() + 0.2
+    dual_panda.static_torque(q, [(dual_panda.task_frame, np.ones(6))])
+    placed = dual_panda.data.oMf[dual_panda.task_frame].translation.copy()
+    np.testing.assert_allclose(placed, dual_panda.placement(q, dual_panda.task_frame).translation, atol=1e-14)

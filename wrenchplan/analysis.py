@@ -104,13 +104,15 @@ def limit_violations(model: RobotModel, state: State, tol: float = 1e-9) -> tupl
 
 
 def linearize(model: RobotModel, q: np.ndarray, f_c: Optional[np.ndarray], f_e: np.ndarray, K_a: np.ndarray,
-              task_rows: int, contact_rows: Optional[int], check: bool = True):
+              task_rows: int, contact_rows: Optional[int], check: bool = True, parts: bool = True):
     """The stiffness analysis at one state: ``K_geo`` (3.16, forces fixed in the world),
     ``Kbar`` (3.15) and the maps (3.17-3.28). ``contact_rows=None``: no support contact.
 
-    Returns ``(GeometricStiffness, StiffnessMaps)``."""
-    K_geo = model.geometric_stiffness(q, f_c if contact_rows is not None else None, f_e)
-    Kbar = effective_stiffness(model.K_f_full(), model.embed_actuated(K_a), K_geo.total)
+    Returns ``(GeometricStiffness, StiffnessMaps)``; with ``parts=False`` (the optimisers'
+    inner loops) ``(K_geo total (n, n), StiffnessMaps)``, from one pinocchio pass."""
+    f_c = f_c if contact_rows is not None else None
+    K_geo = model.geometric_stiffness(q, f_c, f_e) if parts else model.geometric_stiffness_total(q, f_c, f_e)
+    Kbar = effective_stiffness(model.K_f_full(), model.embed_actuated(K_a), K_geo.total if parts else K_geo)
     J_e = model.jacobian(q, model.task_frame, task_rows)
     J_c = model.jacobian(q, model.support_frame, contact_rows) if contact_rows is not None else None
     return K_geo, compute_stiffness_maps(Kbar, J_e, model.act_idx, K_a, model.tau_lim, J_c, check=check)

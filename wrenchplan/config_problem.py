@@ -89,7 +89,7 @@ class ConfigProblem:
         m, t = self.model, self.task
         q, f_c = self.unpack(z)
         tau = m.static_torque(q, [(m.support_frame, f_c), (m.task_frame, self.f_e)])
-        oMe = m.placement(q, m.task_frame)
+        oMe = m.data.oMf[m.task_frame]  # placed at q by static_torque
         err = oMe.translation - t.position
         if t.orientation is not None:
             err = np.concatenate([err, rotation_error(t.orientation, oMe.rotation)])
@@ -101,8 +101,8 @@ class ConfigProblem:
         o = self.task.solver
         value = o.w_tau * np.sum((ev.tau_a / self.tau_lim) ** 2) + o.w_fc * np.sum((ev.f_c / self.force_scale) ** 2)
         if o.w_geo > 0:
-            Kg = self.model.geometric_stiffness(ev.q, None, self.f_e)
-            value += o.w_geo * np.sum((Kg.gravity + Kg.task) ** 2)
+            Kg = self.model.geometric_stiffness_total(ev.q, None, self.f_e)
+            value += o.w_geo * np.sum(Kg ** 2)
         for term in self.terms:
             value += term.value(self, ev)
         return float(value)
@@ -159,13 +159,15 @@ class ConfigProblem:
         m, t = self.model, self.task
         q, f_c = self.unpack(z)
         rows = []
-        Je = m.jacobian(q, m.task_frame, 6)
+        Kg = m.geometric_stiffness_total(q, f_c, self.f_e) + m.K_f_full()  # also the kinematics at q
+        Je = m.current_jacobian(m.task_frame, 6)
         pose = Je[:3]
         if t.orientation is not None:
-            R = m.placement(q, m.task_frame).rotation
+            R = m.data.oMf[m.task_frame].rotation
             pose = np.vstack([pose, rotation_error_jacobian(t.orientation, R) @ Je[3:]])
         rows.append(np.hstack([1e3 * pose, np.zeros((len(pose), self.n_c))]))
-        Jc3 = m.jacobian(q, m.support_frame, 3)
+        Jc = m.current_jacobian(m.support_frame, 6)
+        Jc3 = Jc[:3]
         s = t.surface
         if s.kind == "plane":
             P = s.normal[None, :]
@@ -173,8 +175,7 @@ class ConfigProblem:
             d = (s.end - s.point) / np.linalg.norm(s.end - s.point)
             P = np.linalg.svd(np.eye(3) - np.outer(d, d))[0][:, :2].T @ (np.eye(3) - np.outer(d, d))
         rows.append(np.hstack([1e3 * P @ Jc3, np.zeros((len(P), self.n_c))]))
-        Kg = m.geometric_stiffness(q, f_c, self.f_e).total + m.K_f_full()
-        Jc = m.jacobian(q, m.support_frame, self.n_c)
+        Jc = Jc[: self.n_c]
         rows.append(np.hstack([Kg[m.flex_idx], Jc.T[m.flex_idx] * self.force_scale]) / self.residual_scale)
         return np.vstack(rows)
 

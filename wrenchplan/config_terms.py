@@ -50,7 +50,7 @@ class CapacityPenalty:
         m, t = problem.model, problem.task
         n_cols = 2 * m.n_a + len(t.contact.names())
         try:
-            _, mp = linearize(m, ev.q, ev.f_c, problem.f_e, self.K_a, t.task_rows, t.contact.rows, check=False)
+            _, mp = linearize(m, ev.q, ev.f_c, problem.f_e, self.K_a, t.task_rows, t.contact.rows, check=False, parts=False)
         except NumericalError:
             return np.full(len(t.wrench_set.vertices) * n_cols, 10.0)
         slacks = vertex_slacks(t.wrench_set.vertices - problem.f_e, ev.tau_a, mp.B_tau, ev.f_c, mp.B_c,

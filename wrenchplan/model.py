@@ -174,6 +174,11 @@ class RobotModel:
         J = pin.computeFrameJacobian(self.model, self.data, q, frame, pin.LOCAL_WORLD_ALIGNED)
         return np.array(J[:rows])
 
+    def current_jacobian(self, frame: int, rows: int = 6) -> np.ndarray:
+        """The world-aligned frame Jacobian ``(rows, n)`` at the configuration of the last
+        kinematics pass (:meth:`static_torque`, :meth:`geometric_stiffness_total`)."""
+        return np.array(pin.getFrameJacobian(self.model, self.data, frame, pin.LOCAL_WORLD_ALIGNED)[:rows])
+
     def gravity(self, q: np.ndarray) -> np.ndarray:
         """Generalized gravity ``g(q)`` [N m] (pinocchio ``computeGeneralizedGravity``)."""
         return np.array(pin.computeGeneralizedGravity(self.model, self.data, q))
@@ -184,12 +189,17 @@ class RobotModel:
 
         ``wrenches`` are ``(frame id, w)`` with ``w`` of length 3 (force) or 6
         (``[force; moment]``), applied by the robot, world frame, at the frame origin.
+        One kinematics pass (``computeJointJacobians``) serves every frame Jacobian; after
+        the call ``data.oMf`` holds the frame placements at ``q``.
         """
-        tau = self.gravity(q)
+        m, d = self.model, self.data
+        pin.computeJointJacobians(m, d, q)
+        pin.updateFramePlacements(m, d)
+        tau = np.array(pin.computeGeneralizedGravity(m, d, q))
         tau[self.flex_idx] += self.spec.K_f @ q[self.flex_idx]
         for frame, w in wrenches:
             w = np.asarray(w, dtype=float)
-            tau += self.jacobian(q, frame, len(w)).T @ w
+            tau += pin.getFrameJacobian(m, d, frame, pin.LOCAL_WORLD_ALIGNED)[: len(w)].T @ w
         return tau
 
     def geometric_stiffness(
@@ -213,6 +223,38 @@ class RobotModel:
             w6[: len(w)] = w
             parts.append(self._world_wrench_stiffness(q, frame, w6, Kg))
         return GeometricStiffness(Kg, parts[0], parts[1])
+
+    def geometric_stiffness_total(self, q: np.ndarray, f_c: np.ndarray | None, f_e: np.ndarray | None) -> np.ndarray:
+        """``K_geo`` (thesis 3.16) summed, ``(n, n)`` [N m/rad]: the same matrix as
+        ``geometric_stiffness(q, f_c, f_e).total`` from one ``computeStaticTorqueDerivatives``
+        pass with both wrenches applied (instead of three passes), for the optimisers' inner loops."""
+        m, d = self.model, self.data
+        pin.computeJointJacobians(m, d, q)
+        pin.updateFramePlacements(m, d)
+        fext = self._zero_forces()
+        corr = np.zeros((self.nv, self.nv))
+        touched = []
+        for frame, w in ((self.support_frame, f_c), (self.task_frame, f_e)):
+            if w is None or not np.any(w):
+                continue
+            w6 = np.zeros(6)
+            w6[: len(w)] = w
+            fr = m.frames[frame]
+            R = d.oMf[frame].rotation
+            local = pin.Force(R.T @ w6[:3], R.T @ w6[3:])
+            fext[fr.parentJoint] = fext[fr.parentJoint] - fr.placement.act(local)
+            touched.append(fr.parentJoint)
+            J = np.array(pin.getFrameJacobian(m, d, frame, pin.LOCAL_WORLD_ALIGNED))
+            Jl, Ja = J[:3], J[3:]
+            corr += Jl.T @ skew(w6[:3]) @ Ja + Ja.T @ skew(w6[3:]) @ Ja
+        if not touched:
+            return np.array(pin.computeGeneralizedGravityDerivatives(m, d, q))
+        try:
+            dtau = np.array(pin.computeStaticTorqueDerivatives(m, d, q, fext))
+        finally:
+            for j in touched:
+                fext[j] = pin.Force.Zero()
+        return dtau + corr
 
     def _zero_forces(self):
         """A reusable vector of zero spatial forces, one per joint."""

@@ -49,7 +49,7 @@ class StiffnessProblem:
 
     def __init__(self, model: RobotModel, task: TaskSpec, q, tau_a, f_c, full: bool = False) -> None:
         self.model, self.task, self.full = model, task, full
-        Kg = model.geometric_stiffness(q, f_c, task.wrench_set.nominal).total
+        Kg = model.geometric_stiffness_total(q, f_c, task.wrench_set.nominal)
         self.data = StiffnessProblemData(
             model.K_f_full(), Kg, model.jacobian(q, model.task_frame, task.task_rows),
             model.jacobian(q, model.support_frame, task.contact.rows), np.asarray(tau_a), np.asarray(f_c),

@@ -74,6 +74,19 @@ def _hull(geom):
     return geom
 
 
+def _fresh_guess_data(gm: pin.GeometryModel) -> pin.GeometryData:
+    """``gm.createData()`` with GJK's cached initial guess off: pinocchio enables it, which
+    makes a distance depend on the previous query by up to GJK's tolerance (1e-6 m) and the
+    solve on the order of earlier calls (the same task solved twice gave other plans)."""
+    gd = gm.createData()
+    for request in gd.distanceRequests:
+        with warnings.catch_warnings():  # coal deprecates the flag but pinocchio still sets it
+            warnings.simplefilter("ignore")
+            request.enable_cached_gjk_guess = False
+        request.gjk_initial_guess = coal.GJKInitialGuess.DefaultGuess
+    return gd
+
+
 class CollisionModel:
     """Collision pairs of a robot in an environment, with capsule and mesh distances.
 
@@ -114,8 +127,8 @@ class CollisionModel:
             model, geoms, [b.name for b in bodies], list(range(n, n + len(bodies))), sup, tsk)
         self.capsule_geometry = self._geometry_model(geoms, env, capsules=True)
         self.mesh_geometry = self._geometry_model(geoms, env, capsules=False)
-        self._cgd = self.capsule_geometry.createData()
-        self._mgd = self.mesh_geometry.createData()
+        self._cgd = _fresh_guess_data(self.capsule_geometry)
+        self._mgd = _fresh_guess_data(self.mesh_geometry)
         self._hull_geometry = None
         kinds = np.array([p.kind for p in self.pairs])
         self.row_kinds: Tuple[str, ...] = tuple(k for k in KINDS if np.any(kinds == k))
@@ -239,7 +252,7 @@ class CollisionModel:
                                                         g.geometry if h is None else h))
             for p in self.pairs:
                 gm.addCollisionPair(pin.CollisionPair(p.a, p.b))
-            self._hull_geometry = (gm, gm.createData())
+            self._hull_geometry = (gm, _fresh_guess_data(gm))
         gm, gd = self._hull_geometry
         pin.computeDistances(self.model, self.data, gm, gd, np.asarray(q, dtype=float))
         return np.array([r.min_distance for r in gd.distanceResults])

@@ -147,7 +147,7 @@ class StaticProblem:
             return F, None
         n, nc, ne = self.n, self.n_c, self.n_e
         A = np.zeros((n + ne + nc, n + nc + self.n_t))
-        A[:n, :n] = m.geometric_stiffness(q, f_c, self.f_e).total + self.K_fa
+        A[:n, :n] = m.geometric_stiffness_total(q, f_c, self.f_e) + self.K_fa
         A[:n, n:n + nc] = m.jacobian(q, m.support_frame, nc).T
         Sa = np.zeros((n, self.n_a))
         Sa[m.act_idx, np.arange(self.n_a)] = 1.0
