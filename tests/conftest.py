@@ -2,11 +2,20 @@
 
 from __future__ import annotations
 
+import atexit
+import os
+import shutil
+import tempfile
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import numpy as np
 import pytest
+
+# the capsule-fit cache of the suite lives in a temporary folder, not in the user's ~/.cache
+_CACHE = tempfile.mkdtemp(prefix="wrenchplan-test-cache-")
+os.environ["WRENCHPLAN_CACHE"] = _CACHE
+atexit.register(shutil.rmtree, _CACHE, True)
 
 from wrenchplan.io.robot_file import example_robot_data_share, read_robot_spec
 from wrenchplan.model import RobotModel

@@ -26,9 +26,10 @@ from .task_spec import TaskSpec
 BUFFER = 1e-3
 # constraint tolerance of minimize_cobyla: a point within it counts as feasible (BUFFER >> it)
 FEASIBLE_TOL = 1e-8
-#: early stop of (3.34): the best normalised cost improved by < 0.5 % over 150 evaluations,
-#: or, with no fitting K_a yet, the least violation by < 0.5 % over 300
-STIFFNESS_STALL = Stall(window=150, rtol=5e-3, window_infeasible=300)
+#: early stop of (3.34): the best normalised cost improved by < 1 % over 100 evaluations,
+#: or, with no fitting K_a yet, the least violation by < 1 % over 300 (issue 11: was 0.5 % over
+#: 150; 40 % fewer stiffness evaluations on the reference tasks, every verdict kept)
+STIFFNESS_STALL = Stall(window=100, rtol=1e-2, window_infeasible=300)
 
 
 @dataclass(frozen=True)

@@ -20,9 +20,9 @@ from .state import State
 from .stiffness_opt import default_K_a
 from .task_spec import TaskSpec
 
-#: the nearest valid configuration need not be polished to 0.1 %: stop after 100
-#: evaluations with < 1 % or < 2e-4 rad^2 progress (not in the thesis)
-POSTURE_STALL = Stall(window=100, rtol=1e-2, atol=2e-4)
+#: the nearest valid configuration need not be polished to 0.1 %: stop after 50
+#: evaluations with < 1 % or < 2e-4 rad^2 progress (not in the thesis; 100 before issue 11)
+POSTURE_STALL = Stall(window=50, rtol=1e-2, atol=2e-4)
 
 
 def unoptimized_state(model: RobotModel, task: TaskSpec, q_ik: np.ndarray) -> State:

@@ -17,7 +17,6 @@ from functools import lru_cache
 from typing import Tuple
 
 import numpy as np
-from scipy.optimize import minimize
 
 PADDING = 1e-4  # [m]
 
@@ -46,11 +45,17 @@ class CapsuleFit:
         return np.linalg.norm(P - self.a - t[:, None] * d, axis=1) - self.radius
 
 
+def _cross(a, b) -> np.ndarray:
+    """``a x b`` for 3-vectors, the operations of ``np.cross`` in its order (the same bits)
+    without its per-call overhead (the fit evaluates the volume ~10^4 times per robot)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
 def _basis(w: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
-    e = np.array([1.0, 0.0, 0.0]) if abs(w[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    e1 = np.cross(w, e)
-    e1 /= np.linalg.norm(e1)
-    return e1, np.cross(w, e1)
+    e = (1.0, 0.0, 0.0) if abs(w[0]) < 0.9 else (0.0, 1.0, 0.0)
+    e1 = _cross(w, e)
+    e1 /= np.sqrt(e1 @ e1)
+    return e1, _cross(w, e1)
 
 
 def _capsule_for(x: np.ndarray, P: np.ndarray, frame: Tuple[np.ndarray, np.ndarray, np.ndarray]):
@@ -75,6 +80,8 @@ def _capsule_for(x: np.ndarray, P: np.ndarray, frame: Tuple[np.ndarray, np.ndarr
 
 def fit_capsule(vertices: np.ndarray) -> CapsuleFit:
     """The (near) smallest-volume capsule containing ``vertices`` (N, 3) [m], padded by 0.1 mm."""
+    from scipy.optimize import minimize  # 0.15-0.3 s to import; not needed when the fits are cached
+
     P = np.asarray(vertices, dtype=float)
     center = 0.5 * (P.min(0) + P.max(0))
     Q = P - center
@@ -98,13 +105,32 @@ def fit_capsule(vertices: np.ndarray) -> CapsuleFit:
     return CapsuleFit(a + center, b + center, float(r + PADDING))
 
 
+#: changes whenever :func:`fit_capsule` would give another capsule (invalidates the disk cache)
+FIT_VERSION = "1"
+
+
+def _fit_tags() -> Tuple[str, ...]:
+    import scipy
+
+    return (f"capsule-fit {FIT_VERSION}", f"padding {PADDING!r}", f"numpy {np.__version__}", f"scipy {scipy.__version__}")
+
+
+def _fit_arrays(V: np.ndarray):
+    fit = fit_capsule(V)
+    return fit.a, fit.b, fit.radius
+
+
 @lru_cache(maxsize=256)
 def _fit_cached(key: bytes, shape: Tuple[int, int]) -> CapsuleFit:
-    return fit_capsule(np.frombuffer(key, dtype=float).reshape(shape))
+    from ..io.fit_cache import cached_fit
+
+    a, b, r = cached_fit(np.frombuffer(key, dtype=float).reshape(shape), _fit_tags(), _fit_arrays)
+    return CapsuleFit(np.array(a), np.array(b), float(r))
 
 
 def fit_capsule_cached(vertices: np.ndarray) -> CapsuleFit:
     """:func:`fit_capsule`, computed once per distinct vertex set in this process (the two arms
-    of the dual Panda share their meshes)."""
+    of the dual Panda share their meshes) and kept on disk for the next process
+    (:mod:`wrenchplan.io.fit_cache`: the same bits, about 1 s saved per process for the dual Panda)."""
     V = np.ascontiguousarray(vertices, dtype=float)
     return _fit_cached(V.tobytes(), V.shape)
