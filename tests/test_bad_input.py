@@ -94,6 +94,7 @@ CASES = [
     ("coplanar_sample_set", "task", lambda f: _set(f.task, "wrench_set", {
         "type": "samples", "samples": [[5, 1, 1], [15, 1, 1], [10, 5, 1], [10, -5, 1]]}), "wrench_set.samples"),
     ("singular_Kbar", "state", lambda f: _set(f.state, "K_a", [0.0] * 6), "K_a"),
+    ("unknown_coordinates", "task", lambda f: f.task.update(solver={"coordinates": "polar"}), "solver.coordinates"),
 ]
 
 

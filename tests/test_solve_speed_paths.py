@@ -133,3 +133,25 @@ def test_no_plan_comes_with_the_binding_reason(tiny, tmp_path):
     assert reason is not None and reason.kind == "search"
     assert reason.slack < 0 and reason.joint.startswith("tau[") and reason.unit in ("N", "N m")
     assert str(reason.vertex) in reason.message and reason.joint in reason.message
+
+
+@pytest.mark.parametrize("name", ["bilateral_I", "friction_I"])
+def test_both_coordinates_of_3_33_reach_a_valid_configuration(dual_panda, name):
+    """``solver.coordinates``: from the IK start with round 0's terms, the projection and the chart both end on the equalities of
+    (3.33) within the inequalities, and COBYLA's best chart point is feasible as COBYLA saw it
+    (every chart point meets the equalities, so no residual row is violated)."""
+    from wrenchplan.config_opt import solve_configuration
+    from wrenchplan.config_terms import CapacityPenalty
+    from wrenchplan.seeding import initial_guess
+    from wrenchplan.stiffness_opt import default_K_a
+
+    path = ROOT / "tasks" / f"{name}.yaml"
+    doc = yaml.safe_load(path.read_text())
+    results = {}
+    for coords in ("projection", "chart"):
+        doc.setdefault("solver", {})["coordinates"] = coords
+        task = task_from_mapping(doc, path)
+        round0 = (CapacityPenalty(default_K_a(dual_panda)),)  # as round 0 of the pipeline
+        results[coords] = solve_configuration(dual_panda, task, initial_guess(dual_panda, task).q, round0)
+        assert results[coords].success, (coords, results[coords].equality_residual, results[coords].inequality_violation)
+    assert results["chart"].cobyla.max_violation == 0.0

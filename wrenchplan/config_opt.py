@@ -2,16 +2,22 @@
 
 The equality constraints of (3.33) (tool pose, contact point on ``X_c``, flexible rows of
 (E)) are not handed to COBYLA, which crawls on equalities (measured on bilateral_I: no
-progress beyond the start). COBYLA instead moves in the coordinates of a chart of the
-manifold (:mod:`wrenchplan.config_chart`): every point it proposes is a point on the
-equalities, where cost and inequalities (torque limits, ``f_c in W_c``, surface bounds,
-clearance) are evaluated; a chart point whose Newton solve does not converge counts as a
-violated constraint. The start and the result are polished by minimum-norm Gauss-Newton
-steps (:func:`polish_equalities`).
+progress beyond the start). ``solver.coordinates`` says how COBYLA meets them instead:
 
-Before the chart (issue 11), every full-space trial point was projected with at most 8
-chord steps: 90-100 % of the trial points ended above the 1e-6 residual that marks a
-point infeasible, so COBYLA mostly saw violated constraints; with the chart none does.
+* ``projection`` (default): COBYLA moves in the full ``z = [q; f_c/s]`` and every point it
+  proposes is projected onto the equalities by at most 8 minimum-norm Gauss-Newton chord
+  steps; cost and inequalities are evaluated at the projection, and a projection left above
+  a 1e-6 residual counts as a violated constraint. Measured (issue 11): 90-100 % of COBYLA's
+  points end above that residual, so COBYLA mostly compares violations; the plans it returns
+  stay near the IK start and pass ``verify --simulate`` on every reference task.
+* ``chart``: COBYLA moves in the ``n - m`` coordinates of a chart of the manifold
+  (:mod:`wrenchplan.config_chart`), so every point it evaluates meets the equalities. About
+  3.6x fewer (3.33) evaluations, one restoration round on every reference task and a lower
+  cost (3.33), but those lower-cost configurations (closer to the clearance limit, more
+  load on the support wrist) fail ``verify --simulate`` on 3 of the 8 shipped reference
+  tasks (BENCHMARKS.md): the thesis's cost does not encode dynamic robustness.
+
+The start and the result are polished by minimum-norm Gauss-Newton steps (:func:`polish_equalities`).
 """
 
 from __future__ import annotations
@@ -29,10 +35,12 @@ from .config_terms import CapacityPenalty
 from .model import RobotModel
 from .task_spec import TaskSpec
 
-#: early stop of (3.33): the best cost improved by < 1 % over the last 100 evaluations
+#: early stop of (3.33): the best cost improved by < 0.1 % over the last 100 evaluations
 #: and, with a capacity penalty, every vertex fits at its gain at the best point; else over
 #: the last 600
-CONFIG_STALL = Stall(window=100, rtol=1e-2, window_unready=600)
+CONFIG_STALL = Stall(window=100, rtol=1e-3, window_unready=600)
+#: the same with the chart, whose cost COBYLA sees without residual noise (1 % suffices there)
+CHART_STALL = Stall(window=100, rtol=1e-2, window_unready=600)
 #: COBYLA's box on the chart coordinates (in initial steps; the bound row keeps z in bounds)
 CHART_BOX = 1e3
 
@@ -43,7 +51,7 @@ class ConfigResult:
 
     Attributes:
         q, f_c, tau_a: the nominal configuration and wrenches.
-        cobyla: the COBYLA run (its ``x`` in the coordinates of the chart, :mod:`.config_chart`).
+        cobyla: the COBYLA run (with ``solver.coordinates: chart`` its ``x`` is in chart coordinates).
         equality_residual: max |equality| after the polish (pose [mm], surface [mm], (E) [N m]).
         inequality_violation: max inequality value after the polish (<= 0 when feasible).
         cost: final cost.
@@ -95,17 +103,41 @@ def _min_norm_inverse(J: np.ndarray) -> np.ndarray:
         return np.linalg.pinv(J)
 
 
-def _penalty_free(problem: ConfigProblem, chart: Chart):
-    """``y -> True`` when every vertex fits at the capacity penalties' gains at ``z(y)``
+class _Projection:
+    """``z -> (P(z), residual)``, cached for the last ``z``; cost and inequalities at ``P(z)``."""
+
+    def __init__(self, problem: ConfigProblem, tol: float = 1e-8, max_iter: int = 8) -> None:
+        self.problem, self.tol, self.max_iter = problem, tol, max_iter
+        self._key = None
+
+    def __call__(self, z: np.ndarray):
+        key = z.tobytes()
+        if key != self._key:
+            zp = polish_equalities(self.problem, np.array(z), self.tol, self.max_iter)
+            self._value = (zp, float(np.abs(self.problem.equalities(zp)).max()))
+            self._key = key
+        return self._value
+
+    def cost(self, z: np.ndarray) -> float:
+        return self.problem.cost(self(z)[0])
+
+    def inequalities(self, z: np.ndarray) -> np.ndarray:
+        zp, residual = self(z)
+        return np.concatenate([self.problem.inequalities(zp), [residual - 1e-6]])
+
+
+def _penalty_free(problem: ConfigProblem, chart):
+    """``x -> True`` when every vertex fits at the capacity penalties' gains at the state
+    ``chart(x)[0]`` of COBYLA's point ``x`` (a :class:`_Projection` or a :class:`Chart`)
     (:class:`~wrenchplan.config_terms.CapacityPenalty` slacks >= 0, their buffer not
     required); remembered per ``z`` (the best point changes rarely)."""
     capacity = [t for t in problem.terms if isinstance(t, CapacityPenalty)]
     seen = {}
 
-    def ready(y: np.ndarray) -> bool:
-        key = np.asarray(y, dtype=float).tobytes()
+    def ready(x: np.ndarray) -> bool:
+        key = np.asarray(x, dtype=float).tobytes()
         if key not in seen:
-            ev = problem.evaluate(chart(y)[0])
+            ev = problem.evaluate(chart(x)[0])
             seen[key] = all(t.fits(problem, ev) for t in capacity)
         return seen[key]
 
@@ -125,26 +157,31 @@ def solve_configuration(
     balance of the flexible rows of (E) with the contact's preload).
 
     ``terms`` are extra cost terms (:mod:`wrenchplan.config_terms`); ``stall`` ends COBYLA
-    early once the best cost stalls (``None``: run to ``xtol_rel`` or the budget). COBYLA
-    works in the coordinates of a :class:`~wrenchplan.config_chart.Chart` of the equality
-    manifold at the polished start, with initial steps of 0.5 rad per joint and 0.3 per
-    scaled ``f_c`` component.
+    early once the best cost stalls (``None``: run to ``xtol_rel`` or the budget; the default
+    becomes :data:`CHART_STALL` with ``solver.coordinates: chart``). Initial steps: 0.5 rad per
+    joint and 0.3 per scaled ``f_c`` component (the chart's variable scales).
     """
     problem = ConfigProblem(model, task, terms, collision_model(model, task))
     z0 = problem.pack(q0, initial_contact_force(problem, q0) if f_c0 is None else f_c0)
     z0 = polish_equalities(problem, z0)
     lo, hi = problem.bounds()
     step = np.concatenate([np.full(model.nv, 0.5), np.full(problem.n_c, 0.3)])
-    chart = Chart(problem, z0, step)
-    if stall is not None:
-        stall = replace(stall, ready=_penalty_free(problem, chart))
-    box = np.full(chart.dim, CHART_BOX)
-    res = minimize_cobyla(
-        chart.cost, np.zeros(chart.dim), -box, box, inequalities=chart.inequalities, n_ineq=chart.n_ineq,
-        ineq_tol=1e-9, xtol_rel=task.solver.xtol_rel, ftol_rel=task.solver.ftol_rel,
-        max_evals=task.solver.max_evals_config, initial_step=np.ones(chart.dim), progress=progress, stall=stall,
-    )
-    z = polish_equalities(problem, np.clip(chart(res.x)[0], lo, hi))
+    common = dict(ineq_tol=1e-9, xtol_rel=task.solver.xtol_rel, ftol_rel=task.solver.ftol_rel,
+                  max_evals=task.solver.max_evals_config, progress=progress)
+    if task.solver.coordinates == "chart":
+        chart = Chart(problem, z0, step)
+        stall = CHART_STALL if stall is CONFIG_STALL else stall
+        stall = None if stall is None else replace(stall, ready=_penalty_free(problem, chart))
+        box = np.full(chart.dim, CHART_BOX)
+        res = minimize_cobyla(chart.cost, np.zeros(chart.dim), -box, box, inequalities=chart.inequalities,
+                              n_ineq=chart.n_ineq, initial_step=np.ones(chart.dim), stall=stall, **common)
+        z = polish_equalities(problem, np.clip(chart(res.x)[0], lo, hi))
+    else:
+        proj = _Projection(problem)
+        stall = None if stall is None else replace(stall, ready=_penalty_free(problem, proj))
+        res = minimize_cobyla(proj.cost, z0, lo, hi, inequalities=proj.inequalities, n_ineq=problem.n_ineq + 1,
+                              initial_step=step, stall=stall, **common)
+        z = polish_equalities(problem, proj(res.x)[0])
     ev = problem.evaluate(z)
     eq = float(np.abs(problem.equalities(z)).max())
     ineq = float(np.max(problem.inequalities(z), initial=-np.inf))

@@ -125,6 +125,9 @@ class SolverOptions:
     capacity_in_round0: bool = True
     min_stiffness_eig: Optional[float] = None
     max_deflection: float = 0.05
+    #: how COBYLA meets the equalities of (3.33): "projection" (each full-space point projected,
+    #: the default) or "chart" (tangent coordinates of their manifold, :mod:`wrenchplan.config_chart`)
+    coordinates: str = "projection"
 
 
 @dataclass(frozen=True)

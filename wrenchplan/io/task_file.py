@@ -125,7 +125,7 @@ def _contact(sec: Section, surface: Surface) -> ContactModel:
 
 def _solver(sec: Section) -> SolverOptions:
     sec.allow(("seed", "weights", "max_evals", "xtol_rel", "pose_tol", "ik_max_steps", "ik_seeds", "K_a",
-               "restoration_rounds", "min_stiffness_eig", "max_deflection", "capacity_in_round0"))
+               "restoration_rounds", "min_stiffness_eig", "max_deflection", "capacity_in_round0", "coordinates"))
     w = sec.section("weights", {})
     w.allow(("tau", "f_c", "geo"))
     ev = sec.section("max_evals", {})
@@ -145,6 +145,7 @@ def _solver(sec: Section) -> SolverOptions:
         min_stiffness_eig=sec.number("min_stiffness_eig", positive=True) if sec.has("min_stiffness_eig") else None,
         max_deflection=sec.number("max_deflection", d.max_deflection, positive=True),
         capacity_in_round0=sec.boolean("capacity_in_round0", d.capacity_in_round0),
+        coordinates=sec.string("coordinates", d.coordinates, choices=("projection", "chart")),
     )
 
 
