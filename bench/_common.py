@@ -27,3 +27,16 @@ def publish(out: Path, md: str) -> int:
     print(md)
     print(f"\nwritten {out}")
     return 0
+
+
+def apply_overrides(doc: dict, overrides) -> dict:
+    """Set ``(dotted key, YAML value)`` pairs (a bench's ``--set KEY=VALUE``) in a task mapping."""
+    import yaml
+
+    for key, value in overrides:
+        d = doc
+        *parents, last = key.split(".")
+        for k in parents:
+            d = d.setdefault(k, {})
+        d[last] = yaml.safe_load(value)
+    return doc

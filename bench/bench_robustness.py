@@ -12,7 +12,7 @@ The variants are built with :func:`wrenchplan.io.task_file.task_from_mapping` on
 task's YAML mapping with the one value changed, and solved with ``solve_task`` in this
 process (one model per task). Usage::
 
-    python bench/bench_robustness.py [--tasks bilateral_I,...] [--sweep friction_II:y:-0.1:0.1:0.01]
+    python bench/bench_robustness.py [--tasks bilateral_I,...] [--sweep friction_II:y:-0.1:0.1:0.01] [--set solver.coordinates=chart --out bench/results/robustness_chart.json]
 
 Writes ``bench/results/robustness.json`` (after every task) and ``robustness.md``.
 """
@@ -34,7 +34,7 @@ from wrenchplan.errors import UnreachableError
 from wrenchplan.io.task_file import task_from_mapping
 from wrenchplan.algorithm import solve_task
 
-from _common import RESULTS, ROOT, provenance, publish  # noqa: E402
+from _common import RESULTS, ROOT, apply_overrides, provenance, publish  # noqa: E402
 
 REFERENCE = ("bilateral_I", "bilateral_II", "bilateral_III", "friction_I", "friction_II", "friction_III")
 AXES = "xyz"
@@ -68,9 +68,18 @@ def variants(doc: dict):
         yield f"seed {seed}", d
 
 
+#: task-file options applied to every variant (``--set``), as ``(dotted key, YAML value)``
+OVERRIDES: list = []
+
+
+def load_doc(path: Path) -> dict:
+    """The task's YAML mapping with the ``--set`` options applied."""
+    return apply_overrides(yaml.safe_load(path.read_text()), OVERRIDES)
+
+
 def perturbations(name: str) -> dict:
     path = ROOT / "tasks" / f"{name}.yaml"
-    doc = yaml.safe_load(path.read_text())
+    doc = load_doc(path)
     _, model = load_task_and_model(path)
     rows = {}
     for label, d in variants(doc):
@@ -90,7 +99,7 @@ def sweep(spec: str) -> dict:
     name, axis, lo, hi, step = spec.split(":")
     k = AXES.index(axis)
     path = ROOT / "tasks" / f"{name}.yaml"
-    doc = yaml.safe_load(path.read_text())
+    doc = load_doc(path)
     _, model = load_task_and_model(path)
     values = np.round(np.arange(float(lo), float(hi) + 0.5 * float(step), float(step)), 6)
     rows = []
@@ -109,7 +118,8 @@ def sweep(spec: str) -> dict:
 
 def summary_markdown(res: dict) -> str:
     lines = [
-        "### robustness: the verdict under 1 mm moves and other seeds",
+        "### robustness: the verdict under 1 mm moves and other seeds"
+        + (" (" + ", ".join(f"`{k}: {v}`" for k, v in res.get("options", {}).items()) + ")" if res.get("options") else ""),
         "",
         f"Each reference task solved 11 times: as given, with the task position moved +/-1 mm along x, y, z, and with "
         f"`solver.seed` 1-4. Load average {res['loadavg_start'][0]:.2f} at start, {res['loadavg_end'][0]:.2f} at end.",
@@ -137,9 +147,12 @@ def main(argv=None) -> int:
     ap.add_argument("--tasks", default=",".join(REFERENCE))
     ap.add_argument("--sweep", default="friction_II:y:-0.1:0.1:0.01", help="task:axis:from:to:step ('' = none)")
     ap.add_argument("--out", default=str(RESULTS / "robustness.json"))
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="task-file option for every solve, e.g. solver.coordinates=chart (repeatable)")
     args = ap.parse_args(argv)
+    OVERRIDES[:] = [tuple(kv.split("=", 1)) for kv in args.set]
     res = {"provenance": provenance(), "benchmark": "robustness", "cpus": os.cpu_count(),
-           "loadavg_start": os.getloadavg(), "tasks": []}
+           "loadavg_start": os.getloadavg(), "options": dict(OVERRIDES), "tasks": []}
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     for name in [n.strip() for n in args.tasks.split(",") if n.strip()]:

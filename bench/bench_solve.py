@@ -19,6 +19,7 @@ same-run speed-up. The load average is recorded at start and end. Thesis Tables 
 Usage::
 
     python bench/bench_solve.py [--repeats 3] [--cli-repeats 2] [--old /work/baseline] [--tasks bilateral_I,friction_II]
+    python bench/bench_solve.py --set solver.coordinates=chart --out bench/results/solve_chart.json
 
 Writes ``bench/results/solve.json`` (after every task) and ``solve.md``.
 """
@@ -36,7 +37,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from _common import RESULTS, ROOT, provenance, publish  # noqa: E402
+from _common import RESULTS, ROOT, apply_overrides, provenance, publish  # noqa: E402
 
 REFERENCE = ("bilateral_I", "bilateral_II", "bilateral_III", "friction_I", "friction_II", "friction_III")
 IMPOSSIBLE = "extra/impossible_wrist"
@@ -115,23 +116,27 @@ def end_to_end(root: Path, task_path: Path, repeats: int) -> dict:
     return {"median_s": statistics.median(times), "min_s": min(times), "max_s": max(times), "exit_codes": codes}
 
 
-def _copy_for(root: Path, task_file: Path) -> Path:
-    """``task_file`` with its ``robot:`` resolved in ``root`` (written to a temporary file)."""
+def _copy_for(root: Path, task_file: Path, overrides=()) -> Path:
+    """``task_file`` with its ``robot:`` resolved in ``root`` and the ``overrides``
+    (``(dotted key, value)``) applied (written to a temporary file)."""
     import yaml
 
     doc = yaml.safe_load(task_file.read_text())
     robot = (task_file.parent / doc["robot"]).resolve().relative_to(ROOT)
     doc["robot"] = str(root / robot)
+    apply_overrides(doc, overrides)
     out = Path(tempfile.mkdtemp()) / task_file.name
     out.write_text(yaml.safe_dump(doc))
     return out
 
 
-def bench_task(name: str, old: Path, repeats: int, cli_repeats: int, old_repeats: int) -> dict:
+def bench_task(name: str, old: Path, repeats: int, cli_repeats: int, old_repeats: int, overrides=()) -> dict:
     row = {"task": name, "loadavg_before": os.getloadavg()}
     for label, root, rep in (("old", old, old_repeats), ("new", ROOT, repeats)):
         path = root / "tasks" / f"{name}.yaml"
-        if not path.is_file():  # a task the old tree lacks: this tree's file with the old tree's robot
+        if label == "new" and overrides:  # this tree with the --set options
+            path = _copy_for(root, ROOT / "tasks" / f"{name}.yaml", overrides)
+        elif not path.is_file():  # a task the old tree lacks: this tree's file with the old tree's robot
             path = _copy_for(root, ROOT / "tasks" / f"{name}.yaml")
         row[label] = in_process(root, path, rep)
         row[label]["cli"] = end_to_end(root, path, cli_repeats)
@@ -157,7 +162,9 @@ def _cell(side: dict) -> str:
 
 def summary_markdown(res: dict) -> str:
     lines = [
-        "### solve: today's code (311ddaa) and the new code, same run",
+        "### solve: today's code (311ddaa) and the new code, same run"
+        + (" (new code with " + ", ".join(f"`{k}: {v}`" for k, v in res.get("new_options", {}).items()) + ")"
+           if res.get("new_options") else ""),
         "",
         f"`solve_task` median of {res['repeats']} runs (new) / {res['old_repeats']} (old), min-max in brackets; "
         f"`wrenchplan solve` end to end (fresh interpreter, meshes and solution.json written), median of "
@@ -204,7 +211,10 @@ def main(argv=None) -> int:
     ap.add_argument("--old", default="/work/baseline", help="checkout of today's code (commit 311ddaa)")
     ap.add_argument("--tasks", default="", help="comma list (default: the six reference tasks and the impossible one)")
     ap.add_argument("--out", default=str(RESULTS / "solve.json"))
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="task-file option for the new code only, e.g. solver.coordinates=chart (repeatable)")
     args = ap.parse_args(argv)
+    overrides = [tuple(kv.split("=", 1)) for kv in args.set]
     names = [n.strip() for n in args.tasks.split(",") if n.strip()] or list(REFERENCE) + [IMPOSSIBLE]
     old = Path(args.old)
     if not (old / "wrenchplan" / "solve.py").is_file():
@@ -212,11 +222,12 @@ def main(argv=None) -> int:
     old_head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=old, capture_output=True, text=True).stdout.strip()
     res = {"provenance": provenance(), "old_commit": old_head, "benchmark": "solve", "python": platform.python_version(),
            "cpus": os.cpu_count(), "repeats": args.repeats, "old_repeats": args.old_repeats,
-           "cli_repeats": args.cli_repeats, "loadavg_start": os.getloadavg(), "thesis_s": [19, 127], "tasks": []}
+           "cli_repeats": args.cli_repeats, "loadavg_start": os.getloadavg(), "thesis_s": [19, 127],
+           "new_options": dict(overrides), "tasks": []}
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     for name in names:
-        res["tasks"].append(bench_task(name, old, args.repeats, args.cli_repeats, args.old_repeats))
+        res["tasks"].append(bench_task(name, old, args.repeats, args.cli_repeats, args.old_repeats, overrides))
         res["loadavg_end"] = os.getloadavg()
         out.write_text(json.dumps(res, indent=1, default=float))
     return publish(out, summary_markdown(res))

@@ -37,10 +37,14 @@ from .task_spec import TaskSpec
 
 #: early stop of (3.33): the best cost improved by < 0.1 % over the last 100 evaluations
 #: and, with a capacity penalty, every vertex fits at its gain at the best point; else over
-#: the last 600
+#: the last 600. No early stop while no point is feasible: with the projection that is often
+#: all of them (friction_I: 2470 evaluations, none feasible, the best found by evaluation
+#: 278), but stopping such runs after 200 stalled evaluations turned friction_I moved 1 mm
+#: along z infeasible (issue 11)
 CONFIG_STALL = Stall(window=100, rtol=1e-3, window_unready=600)
-#: the same with the chart, whose cost COBYLA sees without residual noise (1 % suffices there)
-CHART_STALL = Stall(window=100, rtol=1e-2, window_unready=600)
+#: with the chart, whose cost COBYLA sees without residual noise: 1 %, and also after 200
+#: evaluations of stalled violation while no point is feasible
+CHART_STALL = Stall(window=100, rtol=1e-2, window_unready=600, window_infeasible=200)
 #: COBYLA's box on the chart coordinates (in initial steps; the bound row keeps z in bounds)
 CHART_BOX = 1e3
 
