@@ -21,8 +21,10 @@ from .stiffness_opt import default_K_a
 from .task_spec import TaskSpec
 
 #: the nearest valid configuration need not be polished to 0.1 %: stop after 50
-#: evaluations with < 1 % or < 2e-4 rad^2 progress (not in the thesis; 100 before issue 11)
-POSTURE_STALL = Stall(window=50, rtol=1e-2, atol=2e-4)
+#: evaluations with < 1 % or < 2e-4 rad^2 progress (not in the thesis; 100 before issue 11),
+#: or, while no point is feasible, after 200 with < 1 % less violation (with the projection
+#: no point of impossible_wrist's posture problem is: 3000 evaluations, 4.5 s)
+POSTURE_STALL = Stall(window=50, rtol=1e-2, atol=2e-4, window_infeasible=200)
 
 
 def unoptimized_state(model: RobotModel, task: TaskSpec, q_ik: np.ndarray) -> State:
