@@ -4,18 +4,18 @@ The equality constraints of (3.33) (tool pose, contact point on ``X_c``, flexibl
 (E)) are not handed to COBYLA, which crawls on equalities (measured on bilateral_I: no
 progress beyond the start). ``solver.coordinates`` says how COBYLA meets them instead:
 
-* ``projection`` (default): COBYLA moves in the full ``z = [q; f_c/s]`` and every point it
-  proposes is projected onto the equalities by at most 8 minimum-norm Gauss-Newton chord
-  steps; cost and inequalities are evaluated at the projection, and a projection left above
-  a 1e-6 residual counts as a violated constraint. Measured (issue 11): 90-100 % of COBYLA's
-  points end above that residual, so COBYLA mostly compares violations; the plans it returns
-  stay near the IK start and pass ``verify --simulate`` on every reference task.
-* ``chart``: COBYLA moves in the ``n - m`` coordinates of a chart of the manifold
+* ``chart`` (default): COBYLA moves in the ``n - m`` coordinates of a chart of the manifold
   (:mod:`wrenchplan.config_chart`), so every point it evaluates meets the equalities. About
-  3.6x fewer (3.33) evaluations, one restoration round on every reference task and a lower
-  cost (3.33), but those lower-cost configurations (closer to the clearance limit, more
-  load on the support wrist) fail ``verify --simulate`` on 3 of the 8 shipped reference
-  tasks (BENCHMARKS.md): the thesis's cost does not encode dynamic robustness.
+  3.6x fewer (3.33) evaluations than the projection and one restoration round on every
+  reference task. Alone, its lower-cost configurations (closer to the clearance limit, more
+  load on the support wrist) failed ``verify --simulate`` on 3 of the 8 shipped reference
+  tasks; with the restoration's posture term (``solver.weights.posture``) all 8 pass.
+* ``projection`` (before issue 11): COBYLA moves in the full ``z = [q; f_c/s]`` and every
+  point it proposes is projected onto the equalities by at most 8 minimum-norm Gauss-Newton
+  chord steps; cost and inequalities are evaluated at the projection, and a projection left
+  above a 1e-6 residual counts as a violated constraint. Measured (issue 11): 90-100 % of
+  COBYLA's points end above that residual, so COBYLA mostly compares violations (and its
+  plans stay near the IK start by accident).
 
 The start and the result are polished by minimum-norm Gauss-Newton steps (:func:`polish_equalities`).
 """

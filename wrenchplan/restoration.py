@@ -9,6 +9,14 @@ on the vertices that do not fit at the best ``K_a`` so far, then (3.34): round 1
 the best configuration, later rounds from the IK solutions of the next seeds. The best
 round is kept (deterministic).
 
+Every round's (3.33) also carries ``solver.weights.posture * |q - q_start|^2`` (default 1
+per rad^2, :class:`~wrenchplan.config_terms.PostureTerm`, not in the thesis), ``q_start``
+the round's start. Measured (issue 11): with the chart, (3.33) alone reaches lower-cost
+configurations farther from the collision-aware IK solution, whose plans failed
+``verify --simulate`` on 3 of the 8 reference tasks (bilateral_I, bilateral_II,
+pipe_grasp_6d); with the posture term all 8 pass. The projection stayed near the start
+only because most of its trial points counted as infeasible.
+
 Before round 0 the tool-joint bound (:mod:`wrenchplan.bounds`) is tried: when it proves
 that no configuration and no ``K_a`` can work, the rounds are skipped and the IK state is
 returned with the reason. Without a plan after the rounds, the reason is the best round's
@@ -28,7 +36,7 @@ from .bounds import Infeasibility, tool_joint_bound
 from .cobyla import CobylaResult
 from .config_opt import ConfigResult, polish_equalities, solve_configuration
 from .config_problem import ConfigProblem, initial_contact_force
-from .config_terms import CapacityPenalty
+from .config_terms import CapacityPenalty, PostureTerm
 from .ik import IKResult
 from .model import RobotModel
 from .progress import progress
@@ -90,6 +98,8 @@ def optimize_with_restoration(model: RobotModel, task: TaskSpec, ik: IKResult, m
             if nxt is None:
                 break
             q_start, f_start, terms = nxt.q, None, (CapacityPenalty(best[1].K_a),)
+        if task.solver.w_posture > 0:  # stay near the round's start (see the module text)
+            terms = tuple(terms) + (PostureTerm(np.array(q_start), task.solver.w_posture),)
         t0 = time.perf_counter()
         config = solve_configuration(model, task, q_start, terms, progress=_log_evaluations("config"), f_c0=f_start)
         timings["config"] += time.perf_counter() - t0

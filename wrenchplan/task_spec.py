@@ -113,6 +113,9 @@ class SolverOptions:
     w_tau: float = 1.0
     w_fc: float = 1.0
     w_geo: float = 1e-6
+    #: weight of ``|q - q_start|^2`` [1/rad^2] in (3.33), ``q_start`` the round's start (the IK
+    #: solution in round 0): not in the thesis, see :mod:`wrenchplan.restoration`
+    w_posture: float = 1.0
     max_evals_config: int = 3000
     max_evals_stiffness: int = 1500
     xtol_rel: float = 1e-4
@@ -125,9 +128,10 @@ class SolverOptions:
     capacity_in_round0: bool = True
     min_stiffness_eig: Optional[float] = None
     max_deflection: float = 0.05
-    #: how COBYLA meets the equalities of (3.33): "projection" (each full-space point projected,
-    #: the default) or "chart" (tangent coordinates of their manifold, :mod:`wrenchplan.config_chart`)
-    coordinates: str = "projection"
+    #: how COBYLA meets the equalities of (3.33): "chart" (tangent coordinates of their
+    #: manifold, :mod:`wrenchplan.config_chart`, the default) or "projection" (each full-space
+    #: point projected, the formulation before issue 11)
+    coordinates: str = "chart"
 
 
 @dataclass(frozen=True)

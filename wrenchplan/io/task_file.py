@@ -127,13 +127,14 @@ def _solver(sec: Section) -> SolverOptions:
     sec.allow(("seed", "weights", "max_evals", "xtol_rel", "pose_tol", "ik_max_steps", "ik_seeds", "K_a",
                "restoration_rounds", "min_stiffness_eig", "max_deflection", "capacity_in_round0", "coordinates"))
     w = sec.section("weights", {})
-    w.allow(("tau", "f_c", "geo"))
+    w.allow(("tau", "f_c", "geo", "posture"))
     ev = sec.section("max_evals", {})
     ev.allow(("config", "stiffness"))
     d = SolverOptions()
     return SolverOptions(
         seed=sec.number("seed", d.seed, integer=True, low=0),
         w_tau=w.number("tau", d.w_tau, low=0), w_fc=w.number("f_c", d.w_fc, low=0), w_geo=w.number("geo", d.w_geo, low=0),
+        w_posture=w.number("posture", d.w_posture, low=0),
         max_evals_config=ev.number("config", d.max_evals_config, integer=True, positive=True),
         max_evals_stiffness=ev.number("stiffness", d.max_evals_stiffness, integer=True, positive=True),
         xtol_rel=sec.number("xtol_rel", d.xtol_rel, positive=True),
