@@ -29,7 +29,7 @@ import numpy as np
 
 from .cobyla import CobylaResult, Stall, minimize_cobyla
 from .clearance import collision_model
-from .config_chart import Chart
+from .config_chart import RESIDUAL_LIMIT, Chart
 from .config_problem import ConfigProblem, initial_contact_force
 from .config_terms import CapacityPenalty
 from .model import RobotModel
@@ -127,7 +127,7 @@ class _Projection:
 
     def inequalities(self, z: np.ndarray) -> np.ndarray:
         zp, residual = self(z)
-        return np.concatenate([self.problem.inequalities(zp), [residual - 1e-6]])
+        return np.concatenate([self.problem.inequalities(zp), [residual - RESIDUAL_LIMIT]])
 
 
 def _penalty_free(problem: ConfigProblem, chart):

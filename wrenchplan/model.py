@@ -25,6 +25,13 @@ def skew(v: np.ndarray) -> np.ndarray:
     return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
 
 
+def _world_fixed_correction(J: np.ndarray, w6: np.ndarray) -> np.ndarray:
+    """``J_lin^T [f]x J_ang + J_ang^T [m]x J_ang`` (LWA Jacobian ``J`` (6, n), ``w6 = [f; m]``):
+    what keeping the wrench fixed in the world adds to pinocchio's body-following derivative."""
+    Jl, Ja = J[:3], J[3:]
+    return Jl.T @ skew(w6[:3]) @ Ja + Ja.T @ skew(w6[3:]) @ Ja
+
+
 @dataclass(frozen=True)
 class GeometricStiffness:
     """Parts of ``K_geo`` (thesis 3.16, METHOD.md sign convention), each ``(n, n)`` [N m/rad].
@@ -239,14 +246,10 @@ class RobotModel:
                 continue
             w6 = np.zeros(6)
             w6[: len(w)] = w
-            fr = m.frames[frame]
-            R = d.oMf[frame].rotation
-            local = pin.Force(R.T @ w6[:3], R.T @ w6[3:])
-            fext[fr.parentJoint] = fext[fr.parentJoint] - fr.placement.act(local)
-            touched.append(fr.parentJoint)
-            J = np.array(pin.getFrameJacobian(m, d, frame, pin.LOCAL_WORLD_ALIGNED))
-            Jl, Ja = J[:3], J[3:]
-            corr += Jl.T @ skew(w6[:3]) @ Ja + Ja.T @ skew(w6[3:]) @ Ja
+            joint = m.frames[frame].parentJoint
+            fext[joint] = fext[joint] + self._joint_force(frame, w6)
+            touched.append(joint)
+            corr += _world_fixed_correction(np.array(pin.getFrameJacobian(m, d, frame, pin.LOCAL_WORLD_ALIGNED)), w6)
         if not touched:
             return np.array(pin.computeGeneralizedGravityDerivatives(m, d, q))
         try:
@@ -264,17 +267,20 @@ class RobotModel:
                 self._fext.append(pin.Force.Zero())
         return self._fext
 
+    def _joint_force(self, frame: int, w6: np.ndarray) -> pin.Force:
+        """The spatial force on ``frame``'s parent joint, in its frame, of the robot applying the
+        world-fixed wrench ``w6`` at ``frame`` (``data.oMf`` placed): the environment pushes on
+        the robot with ``-w``, and pinocchio's ``tau = g - sum J^T fext``."""
+        fr = self.model.frames[frame]
+        R = self.data.oMf[frame].rotation
+        return -(fr.placement.act(pin.Force(R.T @ w6[:3], R.T @ w6[3:])))
+
     def _world_wrench_stiffness(self, q, frame, w6, Kg) -> np.ndarray:
         m, d = self.model, self.data
         pin.framesForwardKinematics(m, d, q)
-        fr = m.frames[frame]
-        R = d.oMf[frame].rotation
-        local = pin.Force(R.T @ w6[:3], R.T @ w6[3:])
+        joint = m.frames[frame].parentJoint
         fext = self._zero_forces()
-        # the environment pushes on the robot with -w; pinocchio's tau = g - sum J^T fext
-        fext[fr.parentJoint] = -(fr.placement.act(local))
+        fext[joint] = self._joint_force(frame, w6)
         dtau = np.array(pin.computeStaticTorqueDerivatives(m, d, q, fext)) - Kg
-        fext[fr.parentJoint] = pin.Force.Zero()
-        J = self.jacobian(q, frame, 6)
-        Jl, Ja = J[:3], J[3:]
-        return dtau + Jl.T @ skew(w6[:3]) @ Ja + Ja.T @ skew(w6[3:]) @ Ja
+        fext[joint] = pin.Force.Zero()
+        return dtau + _world_fixed_correction(self.jacobian(q, frame, 6), w6)
