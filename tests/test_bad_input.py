@@ -95,6 +95,8 @@ CASES = [
         "type": "samples", "samples": [[5, 1, 1], [15, 1, 1], [10, 5, 1], [10, -5, 1]]}), "wrench_set.samples"),
     ("singular_Kbar", "state", lambda f: _set(f.state, "K_a", [0.0] * 6), "K_a"),
     ("unknown_coordinates", "task", lambda f: f.task.update(solver={"coordinates": "polar"}), "solver.coordinates"),
+    ("negative_posture_weight", "task", lambda f: f.task.update(solver={"weights": {"posture": -1.0}}),
+     "solver.weights.posture"),
 ]
 
 
