@@ -129,6 +129,10 @@ class CollisionModel:
         self.mesh_geometry = self._geometry_model(geoms, env, capsules=False)
         self._cgd = _fresh_guess_data(self.capsule_geometry)
         self._mgd = _fresh_guess_data(self.mesh_geometry)
+        # the result objects, referenced once (they follow each computeDistances): reading
+        # them through the vector wraps every element anew, 4x slower than the distances
+        self._c_results = list(self._cgd.distanceResults)
+        self._m_results = list(self._mgd.distanceResults)
         self._hull_geometry = None
         kinds = np.array([p.kind for p in self.pairs])
         self.row_kinds: Tuple[str, ...] = tuple(k for k in KINDS if np.any(kinds == k))
@@ -210,7 +214,7 @@ class CollisionModel:
         if not self.pairs:
             return np.zeros(0)
         pin.computeDistances(self.model, self.data, self.capsule_geometry, self._cgd, np.asarray(q, dtype=float))
-        return np.array([r.min_distance for r in self._cgd.distanceResults])
+        return np.array([r.min_distance for r in self._c_results])
 
     def clearance_rows(self, q: np.ndarray, clearance: float) -> np.ndarray:
         """Aggregated inequality rows, one per kind in :attr:`row_kinds`, ``>= 0`` when clear:
@@ -227,7 +231,7 @@ class CollisionModel:
         if not self.pairs:
             return np.zeros(0)
         pin.computeDistances(self.model, self.data, self.mesh_geometry, self._mgd, np.asarray(q, dtype=float))
-        d = np.array([r.min_distance for r in self._mgd.distanceResults])
+        d = np.array([r.min_distance for r in self._m_results])
         for k in np.flatnonzero(d <= 1e-9):
             p = self.pairs[k]
             d[k] = min(self._signed(p), 0.0)
