@@ -155,15 +155,20 @@ class RobotModel:
         return self.spec.K_a_min_per_tau_lim * self.tau_lim, self.spec.K_a_max_per_tau_lim * self.tau_lim
 
     def K_f_full(self) -> np.ndarray:
-        """``S_f K_f S_f^T`` as an ``(n, n)`` matrix."""
-        out = np.zeros((self.nv, self.nv))
-        out[np.ix_(self.flex_idx, self.flex_idx)] = self.spec.K_f
-        return out
+        """``S_f K_f S_f^T`` as an ``(n, n)`` matrix (read-only, built once)."""
+        if getattr(self, "_K_f_full", None) is None:
+            out = np.zeros((self.nv, self.nv))
+            out[np.ix_(self.flex_idx, self.flex_idx)] = self.spec.K_f
+            out.setflags(write=False)
+            self._K_f_full = out
+        return self._K_f_full
 
     def embed_actuated(self, K_a: np.ndarray) -> np.ndarray:
         """``S_a K_a S_a^T`` as an ``(n, n)`` matrix."""
+        if getattr(self, "_act_flat", None) is None:  # flat indices of the (act, act) block
+            self._act_flat = (self.act_idx[:, None] * self.nv + self.act_idx[None, :]).ravel()
         out = np.zeros((self.nv, self.nv))
-        out[np.ix_(self.act_idx, self.act_idx)] = K_a
+        out.flat[self._act_flat] = np.asarray(K_a, dtype=float).ravel()
         return out
 
     def neutral(self) -> np.ndarray:
@@ -242,11 +247,11 @@ class RobotModel:
         corr = np.zeros((self.nv, self.nv))
         touched = []
         for frame, w in ((self.support_frame, f_c), (self.task_frame, f_e)):
-            if w is None or not np.any(w):
+            if w is None or not np.asarray(w).any():
                 continue
             w6 = np.zeros(6)
             w6[: len(w)] = w
-            joint = m.frames[frame].parentJoint
+            joint = self._frame_parent(frame)[1]
             fext[joint] = fext[joint] + self._joint_force(frame, w6)
             touched.append(joint)
             corr += _world_fixed_correction(np.array(pin.getFrameJacobian(m, d, frame, pin.LOCAL_WORLD_ALIGNED)), w6)
@@ -271,9 +276,17 @@ class RobotModel:
         """The spatial force on ``frame``'s parent joint, in its frame, of the robot applying the
         world-fixed wrench ``w6`` at ``frame`` (``data.oMf`` placed): the environment pushes on
         the robot with ``-w``, and pinocchio's ``tau = g - sum J^T fext``."""
-        fr = self.model.frames[frame]
+        placement, _ = self._frame_parent(frame)
         R = self.data.oMf[frame].rotation
-        return -(fr.placement.act(pin.Force(R.T @ w6[:3], R.T @ w6[3:])))
+        return -(placement.act(pin.Force(R.T @ w6[:3], R.T @ w6[3:])))
+
+    def _frame_parent(self, frame: int):
+        """``(placement in the parent joint, parent joint id)`` of ``frame``, read once."""
+        cache = self.__dict__.setdefault("_frame_parents", {})
+        if frame not in cache:
+            fr = self.model.frames[frame]
+            cache[frame] = (fr.placement.copy(), fr.parentJoint)
+        return cache[frame]
 
     def _world_wrench_stiffness(self, q, frame, w6, Kg) -> np.ndarray:
         m, d = self.model, self.data
