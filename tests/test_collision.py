@@ -230,3 +230,36 @@ def test_distances_do_not_depend_on_earlier_queries(dual_panda):
     for _ in range(20):
         cm.capsule_distances(q0 + 0.3 * rng.standard_normal(len(q0)))
     np.testing.assert_array_equal(cm.capsule_distances(q0), first)
+
+
+@pytest.mark.parametrize("loosen", [0.0, 0.3])
+def test_mesh_report_equals_the_report_of_every_exact_distance(walls, dual_panda, monkeypatch, loosen):
+    # mesh_report computes exact mesh distances only where the hull lower bound cannot rule a
+    # pair out; its minima, pairs, witness points and collisions must be those of all of them,
+    # also with a looser lower bound (hull distances lowered by up to `loosen` m)
+    from wrenchplan.collision.pairs import CONTACT_KINDS
+
+    rng = np.random.default_rng(5)
+    hull = walls.hull_distances
+    monkeypatch.setattr(walls, "hull_distances", lambda q: hull(q) - loosen * rng.uniform(0, 1, len(walls.pairs)))
+    lo, hi = dual_panda.q_lower, dual_panda.q_upper
+    n_collisions = 0
+    for i in range(12):
+        q = np.clip(pin.neutral(dual_panda.model) + rng.normal(0, 0.9 if i % 2 else 0.3, dual_panda.nv), lo, hi)
+        rep = walls.mesh_report(q)
+        d = walls.mesh_distances(q)
+        expected = set()
+        for kind in {p.kind for p in walls.pairs}:
+            idx = [k for k, p in enumerate(walls.pairs) if p.kind == kind]
+            k = idx[int(np.argmin(d[idx]))]
+            assert rep.by_kind[kind] == (d[k], (walls.pairs[k].name_a, walls.pairs[k].name_b))
+            limit = -walls.depth[kind] if kind in CONTACT_KINDS else 0.0
+            expected |= {(kind, walls.pairs[j].name_a, walls.pairs[j].name_b, d[j]) for j in idx if d[j] < limit}
+        assert set(rep.collisions) == expected
+        n_collisions += len(expected)
+        free = [k for k, p in enumerate(walls.pairs) if p.kind not in CONTACT_KINDS]
+        k = free[int(np.argmin(d[free]))]
+        assert rep.min_distance == d[k] and rep.pair == (walls.pairs[k].name_a, walls.pairs[k].name_b)
+        res = walls._mgd.distanceResults[k]
+        np.testing.assert_array_equal(rep.points[0], res.getNearestPoint1())
+    assert n_collisions > 5  # the random states do collide

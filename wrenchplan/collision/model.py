@@ -237,6 +237,26 @@ class CollisionModel:
             d[k] = min(self._signed(p), 0.0)
         return d
 
+    def _report_distances(self, q: np.ndarray) -> np.ndarray:
+        """What :meth:`mesh_report` needs of :meth:`mesh_distances`, for a few pairs' cost: per kind
+        the exact mesh distance of every pair whose hull distance (a lower bound) is below the
+        limit or not above the least exact distance found so far (pairs in increasing hull
+        distance); the hull distance elsewhere. So the minima, their pairs and witness points,
+        and the collisions are those of the exact distances."""
+        q = np.asarray(q, dtype=float)
+        d = self.hull_distances(q)
+        pin.updateGeometryPlacements(self.model, self.data, self.mesh_geometry, self._mgd, q)
+        for kind, idx in self._kind_idx.items():
+            limit = -self.depth[kind] if kind in CONTACT_KINDS else 0.0
+            best = np.inf
+            for k in idx[np.argsort(d[idx], kind="stable")]:
+                if d[k] >= limit and d[k] > best:
+                    break
+                dk = pin.computeDistance(self.mesh_geometry, self._mgd, int(k)).min_distance
+                d[k] = min(self._signed(self.pairs[k]), 0.0) if dk <= 1e-9 else dk
+                best = min(best, d[k])
+        return d
+
     def _signed(self, p: Pair) -> float:
         oMg = self._mgd.oMg
         sb = self._hulls[p.b] if p.b < self.n_robot else self._env_shapes[p.b - self.n_robot]
@@ -271,7 +291,7 @@ class CollisionModel:
             d = self.hull_distances(q)
             results = self._hull_geometry[1].distanceResults
         else:
-            d = self.mesh_distances(q)
+            d = self._report_distances(q)
             results = self._mgd.distanceResults
         by_kind, collisions = {}, []
         for kind, idx in self._kind_idx.items():
