@@ -73,17 +73,22 @@ class Chart:
         z = base
         e = p.equalities(z)
         err = np.abs(e).max() if len(e) else 0.0
-        A_inv, fresh = self._A0_inv, False
+        H, fresh = self._A0_inv, False
         for _ in range(self.max_iter):
             if err < TOL:
                 break
-            w_new = w - A_inv @ e
+            s = -H @ e
+            w_new = w + s
             z_new = base + self.D * (self.N @ w_new)
             e_new = p.equalities(z_new)
             err_new = np.abs(e_new).max()
-            if not err_new < 0.1 * err and not fresh:
-                A_inv, fresh = self._inverse_at(z), True  # a fresh J(z) D N, then retry the step
+            if not err_new < 0.5 * err and not fresh:
+                H, fresh = self._inverse_at(z), True  # a fresh J(z) D N, then retry the step
                 continue
+            Hy = H @ (e_new - e)  # Broyden's update of H ~ (dF/dw)^-1, F(w) = e(z(w))
+            denom = s @ Hy
+            if denom != 0.0:
+                H = H + np.outer(s - Hy, s @ H) / denom
             w, z, e, err, fresh = w_new, z_new, e_new, err_new, False
         return z, float(err)
 

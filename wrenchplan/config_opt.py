@@ -42,9 +42,11 @@ from .task_spec import TaskSpec
 #: 278), but stopping such runs after 200 stalled evaluations turned friction_I moved 1 mm
 #: along z infeasible (issue 11)
 CONFIG_STALL = Stall(window=100, rtol=1e-3, window_unready=600)
-#: with the chart, whose cost COBYLA sees without residual noise: 1 %, and also after 200
-#: evaluations of stalled violation while no point is feasible
-CHART_STALL = Stall(window=100, rtol=1e-2, window_unready=600, window_infeasible=200)
+#: with the chart, whose cost COBYLA sees without residual noise: 2 % over 100 evaluations
+#: (1 % let friction_II creep from 2.34 to 2.23 over evaluations 200-614, its min slack
+#: unchanged at 1.4-1.6 N), and also after 200 evaluations of stalled violation while no
+#: point is feasible
+CHART_STALL = Stall(window=100, rtol=2e-2, window_unready=600, window_infeasible=200)
 #: COBYLA's box on the chart coordinates (in initial steps; the bound row keeps z in bounds)
 CHART_BOX = 1e3
 
