@@ -71,7 +71,7 @@ class Chart:
         base = self.z0 + self.D * (self.T @ y)
         w = np.zeros(self.m)
         z = base
-        e = p.equalities(z)
+        e = p.equality_residual(z)
         err = np.abs(e).max() if len(e) else 0.0
         H, fresh = self._A0_inv, False
         for _ in range(self.max_iter):
@@ -80,7 +80,7 @@ class Chart:
             s = -H @ e
             w_new = w + s
             z_new = base + self.D * (self.N @ w_new)
-            e_new = p.equalities(z_new)
+            e_new = p.equality_residual(z_new)
             err_new = np.abs(e_new).max()
             if not err_new < 0.5 * err and not fresh:
                 H, fresh = self._inverse_at(z), True  # a fresh J(z) D N, then retry the step

@@ -138,6 +138,20 @@ class ConfigProblem:
         return np.concatenate([1e3 * ev.pose_error, 1e3 * self.surface_equalities(ev.contact_point),
                                ev.flex_residual / self.residual_scale])
 
+    def equality_residual(self, z: np.ndarray) -> np.ndarray:
+        """:meth:`equalities` without the bookkeeping (no :class:`Evaluation`, no cache), for
+        the chart's Newton steps: the same operations, so the same numbers."""
+        m, t = self.model, self.task
+        n = m.nv
+        tau = m.static_torque(z[:n], ((m.support_frame, z[n:] * self.force_scale), (m.task_frame, self.f_e)))
+        oMf = m.data.oMf
+        oMe = oMf[m.task_frame]
+        err = oMe.translation - t.position
+        if t.orientation is not None:
+            err = np.concatenate([err, rotation_error(t.orientation, oMe.rotation)])
+        return np.concatenate([1e3 * err, 1e3 * self.surface_equalities(oMf[m.support_frame].translation),
+                               tau[m.flex_idx] / self.residual_scale])
+
     def contact_set_inequalities(self, f_c: np.ndarray) -> np.ndarray:
         """``f_c in W_c`` with the contact margin, ``<= 0``, scaled by the contact's force scale."""
         return self.task.contact.config_inequalities(f_c, self.task.margins.contact)
