@@ -89,6 +89,7 @@ def test_chart_points_lie_on_the_equalities_and_start_tangent(dual_panda, name):
     np.testing.assert_allclose(chart(np.zeros(chart.dim))[0], z0)
     rng = np.random.default_rng(5)
     ys = [0.3 * rng.standard_normal(chart.dim) for _ in range(3)]
+    ys += [0.5 * y / np.abs(y).max() for y in rng.standard_normal((3, chart.dim))]  # half a step: 0.25 rad
     points = [chart(y) for y in ys]
     for z, residual in points:
         assert residual < 1e-6 and np.abs(prob.equalities(z)).max() < 1e-6
