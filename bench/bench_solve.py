@@ -36,6 +36,7 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from typing import Optional
 
 from _common import RESULTS, ROOT, apply_overrides, provenance, publish  # noqa: E402
 
@@ -81,6 +82,8 @@ print(json.dumps({"runs": runs, "reason": reason}))
 """
 
 CLI = "import sys; sys.path.insert(0, sys.argv.pop(1)); from wrenchplan.cli.main import main; sys.exit(main())"
+#: what `wrenchplan solve` imports before it solves (its libraries, no solve): the floor of its time
+FLOOR = "import sys; sys.path.insert(0, sys.argv.pop(1)); import wrenchplan.cli.main, wrenchplan.api, trimesh"
 
 
 def in_process(root: Path, task_path: Path, repeats: int) -> dict:
@@ -104,7 +107,7 @@ def in_process(root: Path, task_path: Path, repeats: int) -> dict:
     }
 
 
-def end_to_end(root: Path, task_path: Path, repeats: int) -> dict:
+def end_to_end(root: Path, task_path: Path, repeats: int, floor: bool = False) -> dict:
     times, codes = [], []
     for _ in range(repeats):
         with tempfile.TemporaryDirectory() as tmp:
@@ -113,7 +116,15 @@ def end_to_end(root: Path, task_path: Path, repeats: int) -> dict:
                                   str(Path(tmp) / "plan")], capture_output=True, text=True, cwd=str(root))
             times.append(time.perf_counter() - t0)
             codes.append(out.returncode)
-    return {"median_s": statistics.median(times), "min_s": min(times), "max_s": max(times), "exit_codes": codes}
+    res = {"median_s": statistics.median(times), "min_s": min(times), "max_s": max(times), "exit_codes": codes}
+    if floor:  # a fresh interpreter importing what the solve needs, beside the CLI runs
+        floors = []
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            subprocess.run([sys.executable, "-c", FLOOR, str(root)], capture_output=True, cwd=str(root), check=True)
+            floors.append(time.perf_counter() - t0)
+        res["import_floor_s"] = statistics.median(floors)
+    return res
 
 
 def _copy_for(root: Path, task_file: Path, overrides=()) -> Path:
@@ -130,22 +141,24 @@ def _copy_for(root: Path, task_file: Path, overrides=()) -> Path:
     return out
 
 
-def bench_task(name: str, old: Path, repeats: int, cli_repeats: int, old_repeats: int, overrides=()) -> dict:
+def bench_task(name: str, old: Optional[Path], repeats: int, cli_repeats: int, old_repeats: int, overrides=()) -> dict:
     row = {"task": name, "loadavg_before": os.getloadavg()}
-    for label, root, rep in (("old", old, old_repeats), ("new", ROOT, repeats)):
+    sides = (("new", ROOT, repeats),) if old is None else (("old", old, old_repeats), ("new", ROOT, repeats))
+    for label, root, rep in sides:
         path = root / "tasks" / f"{name}.yaml"
         if label == "new" and overrides:  # this tree with the --set options
             path = _copy_for(root, ROOT / "tasks" / f"{name}.yaml", overrides)
         elif not path.is_file():  # a task the old tree lacks: this tree's file with the old tree's robot
             path = _copy_for(root, ROOT / "tasks" / f"{name}.yaml")
         row[label] = in_process(root, path, rep)
-        row[label]["cli"] = end_to_end(root, path, cli_repeats)
+        row[label]["cli"] = end_to_end(root, path, cli_repeats, floor=label == "new")
         w = row[label].get("wall", {}).get("median_s", float("nan"))
         print(f"{name} [{label}]: solve_task {w:.2f} s, wrenchplan solve {row[label]['cli']['median_s']:.2f} s, "
               f"{row[label].get('feasible')} min slack {row[label].get('min_slack')}", file=sys.stderr, flush=True)
-    if "wall" in row["old"] and "wall" in row["new"]:
+    if old is not None and "wall" in row["old"] and "wall" in row["new"]:
         row["speedup_solve_task"] = row["old"]["wall"]["median_s"] / row["new"]["wall"]["median_s"]
-    row["speedup_cli"] = row["old"]["cli"]["median_s"] / row["new"]["cli"]["median_s"]
+    if old is not None:
+        row["speedup_cli"] = row["old"]["cli"]["median_s"] / row["new"]["cli"]["median_s"]
     row["loadavg_after"] = os.getloadavg()
     return row
 
@@ -160,7 +173,27 @@ def _cell(side: dict) -> str:
             f"{side['rounds']} / {side['config_evaluations']} / {side['stiffness_evaluations']}")
 
 
+def new_only_markdown(res: dict) -> str:
+    lines = [f"### solve: the new code alone (`--new-only`), median of {res['repeats']} runs", "",
+             f"Load average {res['loadavg_start'][0]:.2f} at start, {res['loadavg_end'][0]:.2f} at end. Goal: < 1 s / < 1.5 s.", "",
+             "| task | solve_task median [s] | min-max [s] | CLI [s] | import floor [s] | verdict, min slack | rounds / config / stiffness evals |",
+             "|---|---|---|---|---|---|---|"]
+    for t in res["tasks"]:
+        d = t["new"]
+        if "error" in d:
+            lines.append(f"| {t['task']} | error: {d['error'][:60]} | | | | | |")
+            continue
+        b = d["binding"]
+        lines.append(f"| {t['task']} | {d['wall']['median_s']:.2f} | {d['wall']['min_s']:.2f}-{d['wall']['max_s']:.2f} | "
+                     f"{d['cli']['median_s']:.2f} | {d['cli'].get('import_floor_s', float('nan')):.2f} | "
+                     f"{'feasible' if d['feasible'] else 'INFEASIBLE'}, {d['min_slack']:.3f} {b['unit']} ({b['constraint']}) | "
+                     f"{d['rounds']} / {d['config_evaluations']} / {d['stiffness_evaluations']} |")
+    return "\n".join(lines)
+
+
 def summary_markdown(res: dict) -> str:
+    if res.get("new_only"):
+        return new_only_markdown(res)
     lines = [
         "### solve: today's code (311ddaa) and the new code, same run"
         + (" (new code with " + ", ".join(f"`{k}: {v}`" for k, v in res.get("new_options", {}).items()) + ")"
@@ -197,6 +230,13 @@ def summary_markdown(res: dict) -> str:
                 n = d.get(f"{stage}_evaluations") or 0
                 cells.append(f"{1e6 * d['stages'][stage] / n:.0f}" if n and "stages" in d else "-")
         lines.append(f"| {t['task']} | {cells[0]} | {cells[1]} | {cells[2]} | {cells[3]} |")
+    floors = [(t["task"], t["new"]["cli"]) for t in res["tasks"] if "import_floor_s" in t["new"]["cli"]]
+    if floors:
+        lines += ["", "`wrenchplan solve` (new code) against its import floor (a fresh interpreter importing "
+                      "`wrenchplan.cli.main`, `wrenchplan.api` and trimesh, nothing solved), same run:", "",
+                  "| task | CLI [s] | import floor [s] | CLI minus floor [s] |", "|---|---|---|---|"]
+        lines += [f"| {name} | {c['median_s']:.2f} | {c['import_floor_s']:.2f} | {c['median_s'] - c['import_floor_s']:.2f} |"
+                  for name, c in floors]
     for t in res["tasks"]:
         if t["new"].get("reason"):
             lines += ["", f"{t['task']} (new code): {t['new']['reason']}."]
@@ -209,6 +249,7 @@ def main(argv=None) -> int:
     ap.add_argument("--old-repeats", type=int, default=1)
     ap.add_argument("--cli-repeats", type=int, default=2)
     ap.add_argument("--old", default="/work/baseline", help="checkout of today's code (commit 311ddaa)")
+    ap.add_argument("--new-only", action="store_true", help="time this tree only (no old checkout needed)")
     ap.add_argument("--tasks", default="", help="comma list (default: the six reference tasks and the impossible one)")
     ap.add_argument("--out", default=str(RESULTS / "solve.json"))
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
@@ -216,14 +257,16 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     overrides = [tuple(kv.split("=", 1)) for kv in args.set]
     names = [n.strip() for n in args.tasks.split(",") if n.strip()] or list(REFERENCE) + [IMPOSSIBLE]
-    old = Path(args.old)
-    if not (old / "wrenchplan" / "solve.py").is_file():
-        ap.error(f"no old checkout at {old} (git worktree add {old} 311ddaa)")
-    old_head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=old, capture_output=True, text=True).stdout.strip()
+    old, old_head = None, None
+    if not args.new_only:
+        old = Path(args.old)
+        if not (old / "wrenchplan" / "solve.py").is_file():
+            ap.error(f"no old checkout at {old} (git worktree add {old} 311ddaa)")
+        old_head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=old, capture_output=True, text=True).stdout.strip()
     res = {"provenance": provenance(), "old_commit": old_head, "benchmark": "solve", "python": platform.python_version(),
            "cpus": os.cpu_count(), "repeats": args.repeats, "old_repeats": args.old_repeats,
            "cli_repeats": args.cli_repeats, "loadavg_start": os.getloadavg(), "thesis_s": [19, 127],
-           "new_options": dict(overrides), "tasks": []}
+           "new_options": dict(overrides), "new_only": bool(args.new_only), "tasks": []}
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     for name in names:
