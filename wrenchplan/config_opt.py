@@ -23,7 +23,7 @@ The start and the result are polished by minimum-norm Gauss-Newton steps (:func:
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from typing import Callable, Optional, Sequence
+from typing import Callable, Optional, Sequence, Union
 
 import numpy as np
 
@@ -47,6 +47,8 @@ CONFIG_STALL = Stall(window=100, rtol=1e-3, window_unready=600)
 #: unchanged at 1.4-1.6 N), and also after 200 evaluations of stalled violation while no
 #: point is feasible
 CHART_STALL = Stall(window=100, rtol=2e-2, window_unready=600, window_infeasible=200)
+#: ``solve_configuration``'s default ``stall``: the formulation's own (:data:`CHART_STALL` or :data:`CONFIG_STALL`)
+FORMULATION_STALL = "formulation"
 #: COBYLA's box on the chart coordinates (in initial steps; the bound row keeps z in bounds)
 CHART_BOX = 1e3
 
@@ -157,14 +159,15 @@ def solve_configuration(
     terms: Sequence = (),
     progress: Optional[Callable[[int, float, float], None]] = None,
     f_c0: Optional[np.ndarray] = None,
-    stall: Optional[Stall] = CONFIG_STALL,
+    stall: Union[Stall, None, str] = FORMULATION_STALL,
 ) -> ConfigResult:
     """Solve (3.33) from the configuration ``q0`` (and ``f_c0``, default: the least-squares
     balance of the flexible rows of (E) with the contact's preload).
 
     ``terms`` are extra cost terms (:mod:`wrenchplan.config_terms`); ``stall`` ends COBYLA
     early once the best cost stalls (``None``: run to ``xtol_rel`` or the budget; the default
-    becomes :data:`CHART_STALL` with ``solver.coordinates: chart``). Initial steps: 0.5 rad per
+    :data:`FORMULATION_STALL`: :data:`CHART_STALL` with ``solver.coordinates: chart``, else
+    :data:`CONFIG_STALL`). Initial steps: 0.5 rad per
     joint and 0.3 per scaled ``f_c`` component (the chart's variable scales).
     """
     problem = ConfigProblem(model, task, terms, collision_model(model, task))
@@ -176,7 +179,7 @@ def solve_configuration(
                   max_evals=task.solver.max_evals_config, progress=progress)
     if task.solver.coordinates == "chart":
         chart = Chart(problem, z0, step)
-        stall = CHART_STALL if stall is CONFIG_STALL else stall
+        stall = CHART_STALL if stall == FORMULATION_STALL else stall
         stall = None if stall is None else replace(stall, ready=_penalty_free(problem, chart))
         box = np.full(chart.dim, CHART_BOX)
         res = minimize_cobyla(chart.cost, np.zeros(chart.dim), -box, box, inequalities=chart.inequalities,
@@ -184,6 +187,7 @@ def solve_configuration(
         z = polish_equalities(problem, np.clip(chart(res.x)[0], lo, hi))
     else:
         proj = _Projection(problem)
+        stall = CONFIG_STALL if stall == FORMULATION_STALL else stall
         stall = None if stall is None else replace(stall, ready=_penalty_free(problem, proj))
         res = minimize_cobyla(proj.cost, z0, lo, hi, inequalities=proj.inequalities, n_ineq=problem.n_ineq + 1,
                               initial_step=step, stall=stall, **common)
