@@ -263,3 +263,23 @@ def test_mesh_report_equals_the_report_of_every_exact_distance(walls, dual_panda
         res = walls._mgd.distanceResults[k]
         np.testing.assert_array_equal(rep.points[0], res.getNearestPoint1())
     assert n_collisions > 5  # the random states do collide
+
+
+def test_ik_out_of_reach_stops_once_the_error_levels_off(walls, dual_panda, monkeypatch):
+    """A wall point beyond the left-low corner of the reach (the shipped map's corner): the
+    arm creeps against the repulsion without getting closer; the stall rule ends the run long
+    before the step budget, at the error the full run reaches (to 2 %)."""
+    import wrenchplan.ik as ik
+
+    targets = [IKTarget(dual_panda.task_frame, np.array([0.85, -0.9, 0.8]), None, "task"),
+               IKTarget(dual_panda.support_frame, np.array([-0.7, 0.0, 1.5]), None, "support")]
+    q0 = 0.5 * (dual_panda.q_lower + dual_panda.q_upper)
+    q0[dual_panda.flex_idx] = 0.0
+    kw = dict(tol=1e-5, max_steps=4000, collision=walls, clearance=0.02)
+    stopped = solve_pmi_ik(dual_panda, targets, q0, **kw)
+    assert not stopped.success and stopped.iterations < 1500
+    monkeypatch.setattr(ik, "STALL_STEPS", 10**6)  # no stall rule: the whole budget
+    full = solve_pmi_ik(dual_panda, targets, q0, **kw)
+    assert full.iterations > 2 * stopped.iterations
+    assert stopped.errors["task"] == pytest.approx(full.errors["task"], rel=2e-2)
+    assert stopped.errors["task"] > 0.05  # out of reach, not a slow convergence cut short

@@ -76,6 +76,15 @@ class IKResult:
         return max(self.errors.values()) if self.errors else 0.0
 
 
+#: a run whose least target error has shrunk by at most STALL_RTOL of itself over the last
+#: STALL_STEPS steps, while still above 100 x tol, stops (not in the thesis). Out of reach, the
+#: flexible base and the repulsion keep the arm creeping, so "at rest" (speed < 1e-7) came
+#: after 1500-4000 steps or never: an unreachable map point took 6 seeds x 4000 steps (6-8 s);
+#: the error had levelled off within 200-600 steps (issue 11). Converging runs take 90-150.
+STALL_STEPS = 300
+STALL_RTOL = 1e-3
+
+
 def solve_pmi_ik(
     model: RobotModel,
     targets: list[IKTarget],
@@ -118,6 +127,7 @@ def solve_pmi_ik(
     Kf = model.K_f_full()
     errors: dict = {}
     speed = np.inf
+    best = [np.inf]  # the least target error so far, after each step
     for step in range(1, max_steps + 1):
         pin.framesForwardKinematics(m, d, q)
         M = pin.crba(m, d, q)
@@ -157,6 +167,9 @@ def solve_pmi_ik(
             return IKResult(q, True, errors, step, speed, _margin(collision, q, clearance))
         if speed < 1e-7 and step > 50:
             break  # at rest away from the targets: stuck on a limit or out of reach
+        best.append(min(best[-1], max(errors.values())))
+        if step > STALL_STEPS and best[-1] > 100.0 * tol and best[-1 - STALL_STEPS] - best[-1] <= STALL_RTOL * best[-1]:
+            break  # creeping without getting closer (flexible base, repulsion): out of reach
     return IKResult(q, bool(max(errors.values()) < tol), errors, step, speed, _margin(collision, q, clearance))
 
 
