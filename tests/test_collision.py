@@ -12,6 +12,7 @@ import pytest
 from scipy.spatial import Delaunay
 
 from wrenchplan.collision import CollisionModel, fit_capsule
+from wrenchplan.collision.model import HULL_TOL
 from wrenchplan.collision.pairs import ROBOT_OBSTACLE, ROBOT_ROBOT, SUPPORT_TOOL
 from wrenchplan.collision.shapes import environment_shape
 from wrenchplan.environment import Box, Cylinder, Environment, HalfSpace, Panel, signed_distance_point
@@ -125,11 +126,12 @@ def test_capsules_contain_the_meshes(walls, dual_panda):
         assert fit.volume < 4.0 / 3.0 * np.pi * (0.5 * np.ptp(V, axis=0).max()) ** 3 * 3  # not a loose ball
     rng = np.random.default_rng(3)
     lo, hi = dual_panda.q_lower, dual_panda.q_upper
-    for _ in range(6):
-        q = rng.uniform(lo + 0.1 * (hi - lo), hi - 0.1 * (hi - lo))
+    for i in range(16):  # the hulls are real hulls: a wrapped mesh overestimated by up to 0.2 mm
+        q = rng.uniform(lo + 0.1 * (hi - lo), hi - 0.1 * (hi - lo)) if i < 6 else \
+            np.clip(pin.neutral(dual_panda.model) + rng.normal(0, 0.8, dual_panda.nv), lo, hi)
         dc, dh, dm = walls.capsule_distances(q), walls.hull_distances(q), walls.mesh_distances(q)
         assert np.all(dc <= dh + 1e-6), np.max(dc - dh)
-        assert np.all(dh <= dm + 1e-6), np.max(dh - dm)
+        assert np.all(dh <= dm + HULL_TOL), np.max(dh - dm)
         assert walls.mesh_report(q, exact=False).min_distance <= walls.mesh_report(q).min_distance + 1e-6
 
 

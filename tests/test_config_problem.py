@@ -106,3 +106,24 @@ def test_chart_points_lie_on_the_equalities_and_start_tangent(dual_panda, name):
         np.testing.assert_allclose(dz, D * chart.T[:, k], atol=1e-5)
     J = prob.equality_jacobian(z0)
     assert np.abs(J @ (D[:, None] * chart.T)).max() < 1e-8 * np.abs(J).max()
+
+
+def test_broyden_inverse_update_meets_the_secant_equation_and_solves_a_linear_system():
+    from wrenchplan.config_chart import broyden_inverse_update
+
+    rng = np.random.default_rng(2)
+    A = rng.normal(size=(5, 5)) + 5 * np.eye(5)  # F(w) = A w - b
+    b = rng.normal(size=5)
+    H = np.eye(5) / 5.0  # a poor start for A^-1
+    s, y = rng.normal(size=5), rng.normal(size=5)
+    np.testing.assert_allclose(broyden_inverse_update(H, s, y) @ y, s, atol=1e-12)
+    assert broyden_inverse_update(H, s, np.zeros(5)) is H  # no information: unchanged
+    w = np.zeros(5)
+    for _ in range(25):  # Broyden's method converges on a linear system in at most 2n steps
+        e = A @ w - b
+        if np.abs(e).max() < 1e-12:
+            break
+        step = -H @ e
+        w = w + step
+        H = broyden_inverse_update(H, step, A @ w - b - e)
+    np.testing.assert_allclose(A @ w, b, atol=1e-10)

@@ -9,8 +9,9 @@ of its tangent plane at the start ``z0``, in the scaled variables ``u = D^-1 (z 
     z(y) = z0 + D (T y + N w(y)),   e(z(y)) = 0   (Newton in the m unknowns w)
 
 so a trial point is only ``O(|y|^2)`` off the manifold and its projection converges in a
-few chord steps with the factorised ``J(z0) D N = U S`` (a fresh ``J(z) D N`` when a step
-does not shrink the residual tenfold). ``z(y)`` is a function of ``y`` alone (``w`` starts
+few quasi-Newton steps: the inverse of ``J(z0) D N = U S`` refined by Broyden updates after
+each step (a fresh ``J(z) D N`` when a step does not halve the residual; the plain chord
+needed one on most points). ``z(y)`` is a function of ``y`` alone (``w`` starts
 from 0), so the cost COBYLA sees does not depend on the order of its calls. Compared with
 a projection of every full-space trial point (the previous formulation, measured on the six
 reference tasks): COBYLA sees ``n - m`` instead of ``n`` variables and no trial point starts
@@ -30,6 +31,18 @@ from .config_problem import ConfigProblem
 TOL = 1e-8
 #: a residual above this after the Newton solve makes the point infeasible (residual row)
 RESIDUAL_LIMIT = 1e-6
+
+
+def broyden_inverse_update(H: np.ndarray, s: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Broyden's ("good") update of an inverse Jacobian ``H`` after the step ``s`` changed the
+    residual by ``y``: ``H + (s - H y) s^T H / (s^T H y)``, which meets the secant equation
+    ``H_new y = s``; ``H`` unchanged when ``s^T H y`` is not finite or vanishes against
+    ``|s| |H y|`` (the next step then fails its test and gets a fresh Jacobian)."""
+    Hy = H @ y
+    denom = s @ Hy
+    if not np.isfinite(denom) or abs(denom) <= 1e-14 * np.linalg.norm(s) * np.linalg.norm(Hy):
+        return H
+    return H + np.outer(s - Hy, s @ H) / denom
 
 
 class Chart:
@@ -85,10 +98,7 @@ class Chart:
             if not err_new < 0.5 * err and not fresh:
                 H, fresh = self._inverse_at(z), True  # a fresh J(z) D N, then retry the step
                 continue
-            Hy = H @ (e_new - e)  # Broyden's update of H ~ (dF/dw)^-1, F(w) = e(z(w))
-            denom = s @ Hy
-            if denom != 0.0:
-                H = H + np.outer(s - Hy, s @ H) / denom
+            H = broyden_inverse_update(H, s, e_new - e)
             w, z, e, err, fresh = w_new, z_new, e_new, err_new, False
         return z, float(err)
 

@@ -167,8 +167,11 @@ class RobotModel:
         """``S_a K_a S_a^T`` as an ``(n, n)`` matrix."""
         if getattr(self, "_act_flat", None) is None:  # flat indices of the (act, act) block
             self._act_flat = (self.act_idx[:, None] * self.nv + self.act_idx[None, :]).ravel()
+        K_a = np.asarray(K_a, dtype=float)
+        if K_a.shape != (self.n_a, self.n_a):
+            raise ValueError(f"K_a must be {self.n_a}x{self.n_a}, got {K_a.shape}")
         out = np.zeros((self.nv, self.nv))
-        out.flat[self._act_flat] = np.asarray(K_a, dtype=float).ravel()
+        out.flat[self._act_flat] = K_a.ravel()
         return out
 
     def neutral(self) -> np.ndarray:

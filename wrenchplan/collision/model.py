@@ -66,12 +66,25 @@ def _fit(geom) -> CapsuleFit:
     return fit_capsule_cached(V)
 
 
+#: GJK's tolerance on a hull distance [m]: measured at most 8.3e-7 m above the mesh distance
+#: (40 random dual-Panda states, 5482 separated pairs); :meth:`CollisionModel._report_distances`
+#: rules a pair out only by more than this
+HULL_TOL = 1e-5
+
+
 def _hull(geom):
-    """The convex shape used for penetration depths: the mesh's convex hull, or the primitive."""
-    if isinstance(geom, (coal.BVHModelOBBRSS, coal.BVHModelOBB)):
-        geom.buildConvexRepresentation(False)
-        return geom.convex
-    return geom
+    """The convex shape used for penetration depths and hull distances: the mesh's convex hull
+    (qhull through coal), or the primitive. Not ``buildConvexRepresentation``, which wraps the
+    mesh's own triangles as a "convex": GJK's hill climbing then stalls on its non-convex
+    connectivity and overestimated distances by up to 0.2 mm (883 of 6320 pairs on 40 states),
+    so the hull distance was no lower bound of the mesh distance."""
+    V = _vertices(geom) if isinstance(geom, (coal.BVHModelOBBRSS, coal.BVHModelOBB)) else None
+    if V is None:
+        return geom
+    points = coal.StdVec_Vec3s()
+    for v in V:
+        points.append(np.asarray(v, dtype=float))
+    return coal.Convex.convexHull(points, False, "Qt")
 
 
 def _fresh_guess_data(gm: pin.GeometryModel) -> pin.GeometryData:
@@ -239,9 +252,9 @@ class CollisionModel:
 
     def _report_distances(self, q: np.ndarray) -> np.ndarray:
         """What :meth:`mesh_report` needs of :meth:`mesh_distances`, for a few pairs' cost: per kind
-        the exact mesh distance of every pair whose hull distance (a lower bound) is below the
-        limit or not above the least exact distance found so far (pairs in increasing hull
-        distance); the hull distance elsewhere. So the minima, their pairs and witness points,
+        the exact mesh distance of every pair whose hull distance (a lower bound, to
+        :data:`HULL_TOL`) is below the limit or not above the least exact distance found so far
+        (pairs in increasing hull distance); the hull distance elsewhere. So the minima, their pairs and witness points,
         and the collisions are those of the exact distances."""
         q = np.asarray(q, dtype=float)
         d = self.hull_distances(q)
@@ -250,7 +263,7 @@ class CollisionModel:
             limit = -self.depth[kind] if kind in CONTACT_KINDS else 0.0
             best = np.inf
             for k in idx[np.argsort(d[idx], kind="stable")]:
-                if d[k] >= limit and d[k] > best:
+                if d[k] >= limit + HULL_TOL and d[k] > best + HULL_TOL:
                     break
                 dk = pin.computeDistance(self.mesh_geometry, self._mgd, int(k)).min_distance
                 d[k] = min(self._signed(self.pairs[k]), 0.0) if dk <= 1e-9 else dk
