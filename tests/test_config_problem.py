@@ -127,3 +127,14 @@ def test_broyden_inverse_update_meets_the_secant_equation_and_solves_a_linear_sy
         w = w + step
         H = broyden_inverse_update(H, step, A @ w - b - e)
     np.testing.assert_allclose(A @ w, b, atol=1e-10)
+
+
+@pytest.mark.parametrize("name", ["friction_II", "extra/pipe_grasp_6d"])
+def test_equality_residual_is_the_equalities_to_the_bit(dual_panda, name):
+    # the chart's Newton steps use the lean residual; the polish and the checks use equalities
+    task = read_task(TASKS / f"{name}.yaml")
+    prob = ConfigProblem(dual_panda, task)
+    rng = np.random.default_rng(4)
+    for _ in range(5):
+        z = prob.pack(random_q(dual_panda, rng, 0.6), rng.normal(0, 20, prob.n_c))
+        assert prob.equality_residual(z).tobytes() == prob.equalities(z).tobytes()

@@ -49,7 +49,7 @@ class Chart:
     """``y -> z(y)`` on the equalities of ``problem`` around ``z0`` (see the module text).
 
     Args:
-        problem: the configuration problem (its ``equalities`` and ``equality_jacobian``).
+        problem: the configuration problem (its ``equality_residual`` and ``equality_jacobian``).
         z0: a point on (or near) the manifold; the chart's origin.
         scale: ``D``, the variable scales (COBYLA's initial step), ``(n,)``.
     """

@@ -177,21 +177,20 @@ def solve_configuration(
     step = np.concatenate([np.full(model.nv, 0.5), np.full(problem.n_c, 0.3)])
     common = dict(ineq_tol=1e-9, xtol_rel=task.solver.xtol_rel, ftol_rel=task.solver.ftol_rel,
                   max_evals=task.solver.max_evals_config, progress=progress)
-    if task.solver.coordinates == "chart":
-        chart = Chart(problem, z0, step)
-        stall = CHART_STALL if stall == FORMULATION_STALL else stall
-        stall = None if stall is None else replace(stall, ready=_penalty_free(problem, chart))
-        box = np.full(chart.dim, CHART_BOX)
-        res = minimize_cobyla(chart.cost, np.zeros(chart.dim), -box, box, inequalities=chart.inequalities,
-                              n_ineq=chart.n_ineq, initial_step=np.ones(chart.dim), stall=stall, **common)
-        z = polish_equalities(problem, np.clip(chart(res.x)[0], lo, hi))
+    on_chart = task.solver.coordinates == "chart"
+    space = Chart(problem, z0, step) if on_chart else _Projection(problem)
+    if stall == FORMULATION_STALL:
+        stall = CHART_STALL if on_chart else CONFIG_STALL
+    stall = None if stall is None else replace(stall, ready=_penalty_free(problem, space))
+    if on_chart:
+        box = np.full(space.dim, CHART_BOX)
+        res = minimize_cobyla(space.cost, np.zeros(space.dim), -box, box, inequalities=space.inequalities,
+                              n_ineq=space.n_ineq, initial_step=np.ones(space.dim), stall=stall, **common)
+        z = polish_equalities(problem, np.clip(space(res.x)[0], lo, hi))
     else:
-        proj = _Projection(problem)
-        stall = CONFIG_STALL if stall == FORMULATION_STALL else stall
-        stall = None if stall is None else replace(stall, ready=_penalty_free(problem, proj))
-        res = minimize_cobyla(proj.cost, z0, lo, hi, inequalities=proj.inequalities, n_ineq=problem.n_ineq + 1,
+        res = minimize_cobyla(space.cost, z0, lo, hi, inequalities=space.inequalities, n_ineq=problem.n_ineq + 1,
                               initial_step=step, stall=stall, **common)
-        z = polish_equalities(problem, proj(res.x)[0])
+        z = polish_equalities(problem, space(res.x)[0])
     ev = problem.evaluate(z)
     eq = float(np.abs(problem.equalities(z)).max())
     ineq = float(np.max(problem.inequalities(z), initial=-np.inf))

@@ -85,7 +85,9 @@ class ConfigProblem:
         self._cache = (key, ev)
         return ev
 
-    def _evaluate(self, z: np.ndarray) -> Evaluation:
+    def _statics(self, z: np.ndarray):
+        """``(q, f_c, tau, pose error, contact point)`` at ``z`` from one kinematics pass: the
+        left-hand side of (E) (full, [N m]) and the frame placements it leaves in ``data.oMf``."""
         m, t = self.model, self.task
         q, f_c = self.unpack(z)
         tau = m.static_torque(q, [(m.support_frame, f_c), (m.task_frame, self.f_e)])
@@ -93,8 +95,12 @@ class ConfigProblem:
         err = oMe.translation - t.position
         if t.orientation is not None:
             err = np.concatenate([err, rotation_error(t.orientation, oMe.rotation)])
-        p_c = m.data.oMf[m.support_frame].translation.copy()
-        return Evaluation(q, f_c, tau[m.act_idx], tau[m.flex_idx], err, p_c)
+        return q, f_c, tau, err, m.data.oMf[m.support_frame].translation
+
+    def _evaluate(self, z: np.ndarray) -> Evaluation:
+        m = self.model
+        q, f_c, tau, err, p_c = self._statics(z)
+        return Evaluation(q, f_c, tau[m.act_idx], tau[m.flex_idx], err, p_c.copy())
 
     def cost(self, z: np.ndarray) -> float:
         ev = self.evaluate(z)
@@ -132,25 +138,20 @@ class ConfigProblem:
             out += [-t, t - L]
         return np.array(out)
 
+    def _equality_rows(self, pose_error: np.ndarray, contact_point: np.ndarray, flex_residual: np.ndarray) -> np.ndarray:
+        return np.concatenate([1e3 * pose_error, 1e3 * self.surface_equalities(contact_point),
+                               flex_residual / self.residual_scale])
+
     def equalities(self, z: np.ndarray) -> np.ndarray:
         """Pose [mm], contact on the surface [mm], flexible rows of (E) [N m]."""
         ev = self.evaluate(z)
-        return np.concatenate([1e3 * ev.pose_error, 1e3 * self.surface_equalities(ev.contact_point),
-                               ev.flex_residual / self.residual_scale])
+        return self._equality_rows(ev.pose_error, ev.contact_point, ev.flex_residual)
 
     def equality_residual(self, z: np.ndarray) -> np.ndarray:
         """:meth:`equalities` without the bookkeeping (no :class:`Evaluation`, no cache), for
-        the chart's Newton steps: the same operations, so the same numbers."""
-        m, t = self.model, self.task
-        n = m.nv
-        tau = m.static_torque(z[:n], ((m.support_frame, z[n:] * self.force_scale), (m.task_frame, self.f_e)))
-        oMf = m.data.oMf
-        oMe = oMf[m.task_frame]
-        err = oMe.translation - t.position
-        if t.orientation is not None:
-            err = np.concatenate([err, rotation_error(t.orientation, oMe.rotation)])
-        return np.concatenate([1e3 * err, 1e3 * self.surface_equalities(oMf[m.support_frame].translation),
-                               tau[m.flex_idx] / self.residual_scale])
+        the chart's Newton steps: the same functions, so the same numbers."""
+        _, _, tau, err, p_c = self._statics(z)
+        return self._equality_rows(err, p_c, tau[self.model.flex_idx])
 
     def contact_set_inequalities(self, f_c: np.ndarray) -> np.ndarray:
         """``f_c in W_c`` with the contact margin, ``<= 0``, scaled by the contact's force scale."""

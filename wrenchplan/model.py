@@ -294,7 +294,7 @@ class RobotModel:
     def _world_wrench_stiffness(self, q, frame, w6, Kg) -> np.ndarray:
         m, d = self.model, self.data
         pin.framesForwardKinematics(m, d, q)
-        joint = m.frames[frame].parentJoint
+        joint = self._frame_parent(frame)[1]
         fext = self._zero_forces()
         fext[joint] = self._joint_force(frame, w6)
         dtau = np.array(pin.computeStaticTorqueDerivatives(m, d, q, fext)) - Kg

@@ -246,9 +246,13 @@ class CollisionModel:
         pin.computeDistances(self.model, self.data, self.mesh_geometry, self._mgd, np.asarray(q, dtype=float))
         d = np.array([r.min_distance for r in self._m_results])
         for k in np.flatnonzero(d <= 1e-9):
-            p = self.pairs[k]
-            d[k] = min(self._signed(p), 0.0)
+            d[k] = self._touching(k, d[k])
         return d
+
+    def _touching(self, k: int, d: float) -> float:
+        """Pair ``k``'s signed distance from its mesh distance ``d``: ``d`` when apart, minus the
+        hulls' penetration depth when touching or overlapping (``d <= 1e-9``)."""
+        return min(self._signed(self.pairs[k]), 0.0) if d <= 1e-9 else d
 
     def _report_distances(self, q: np.ndarray) -> np.ndarray:
         """What :meth:`mesh_report` needs of :meth:`mesh_distances`, for a few pairs' cost: per kind
@@ -265,8 +269,7 @@ class CollisionModel:
             for k in idx[np.argsort(d[idx], kind="stable")]:
                 if d[k] >= limit + HULL_TOL and d[k] > best + HULL_TOL:
                     break
-                dk = pin.computeDistance(self.mesh_geometry, self._mgd, int(k)).min_distance
-                d[k] = min(self._signed(self.pairs[k]), 0.0) if dk <= 1e-9 else dk
+                d[k] = self._touching(k, pin.computeDistance(self.mesh_geometry, self._mgd, int(k)).min_distance)
                 best = min(best, d[k])
         return d
 
@@ -289,10 +292,11 @@ class CollisionModel:
                                                         g.geometry if h is None else h))
             for p in self.pairs:
                 gm.addCollisionPair(pin.CollisionPair(p.a, p.b))
-            self._hull_geometry = (gm, _fresh_guess_data(gm))
-        gm, gd = self._hull_geometry
+            gd = _fresh_guess_data(gm)
+            self._hull_geometry = (gm, gd, list(gd.distanceResults))  # results referenced once, as above
+        gm, gd, results = self._hull_geometry
         pin.computeDistances(self.model, self.data, gm, gd, np.asarray(q, dtype=float))
-        return np.array([r.min_distance for r in gd.distanceResults])
+        return np.array([r.min_distance for r in results])
 
     def mesh_report(self, q: np.ndarray, exact: bool = True) -> ClearanceReport:
         """The final check by the meshes: minimum distance, closest pair, every collision.
@@ -302,10 +306,10 @@ class CollisionModel:
             return ClearanceReport(False, self.reason)
         if not exact:
             d = self.hull_distances(q)
-            results = self._hull_geometry[1].distanceResults
+            results = self._hull_geometry[2]
         else:
             d = self._report_distances(q)
-            results = self._mgd.distanceResults
+            results = self._m_results
         by_kind, collisions = {}, []
         for kind, idx in self._kind_idx.items():
             k = idx[np.argmin(d[idx])]
@@ -342,7 +346,7 @@ class CollisionModel:
         of ``U = gain/2 sum (d0 - d)_+^2`` by the capsules (:func:`.repulsion.repulsion_terms`)."""
         d = self.capsule_distances(q)
         d0 = np.where(self._free, clearance, self._contact_d0)
-        return repulsion_terms(self.model, self.data, self.capsule_geometry, self._cgd.distanceResults,
+        return repulsion_terms(self.model, self.data, self.capsule_geometry, self._c_results,
                                self.pairs, d, d0, np.asarray(q, dtype=float), gain)
 
     def repulsion(self, q: np.ndarray, clearance: float, gain: float) -> np.ndarray:
