@@ -6,7 +6,10 @@ For every reference task (and the impossible task ``tasks/extra/impossible_wrist
   runs, median and range, per stage (``Plan.timings``), with verdict, min slack, rounds
   and evaluations;
 * ``wrenchplan solve TASK --out DIR`` end to end (a fresh interpreter: imports, solve,
-  meshes, solution.json), ``--cli-repeats`` runs, median.
+  meshes, solution.json), ``--cli-repeats`` runs, median; beside it, for this tree, the
+  import floor (a fresh interpreter importing what the solve needs) and the same command
+  run through a warm ``wrenchplan serve`` (``WRENCHPLAN_SERVER``; started once per bench run
+  before the first task, so its own start-up is not timed).
 
 Both for *today's code* (a read-only checkout of commit 311ddaa, ``--old``, default
 ``/work/baseline``; create one with ``git worktree add /work/baseline 311ddaa``) and for
@@ -27,9 +30,11 @@ Writes ``bench/results/solve.json`` (after every task) and ``solve.md``.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import platform
+import signal
 import statistics
 import subprocess
 import sys
@@ -107,16 +112,27 @@ def in_process(root: Path, task_path: Path, repeats: int) -> dict:
     }
 
 
-def end_to_end(root: Path, task_path: Path, repeats: int, floor: bool = False) -> dict:
+def _cli_runs(root: Path, task_path: Path, repeats: int, env: Optional[dict] = None):
     times, codes = [], []
     for _ in range(repeats):
         with tempfile.TemporaryDirectory() as tmp:
             t0 = time.perf_counter()
             out = subprocess.run([sys.executable, "-c", CLI, str(root), "-q", "solve", str(task_path), "--out",
-                                  str(Path(tmp) / "plan")], capture_output=True, text=True, cwd=str(root))
+                                  str(Path(tmp) / "plan")], capture_output=True, text=True, cwd=str(root), env=env)
             times.append(time.perf_counter() - t0)
             codes.append(out.returncode)
+            if env is not None and "running here" in out.stderr:
+                raise RuntimeError(f"the bench's server did not run the solve: {out.stderr.strip()}")
+    return times, codes
+
+
+def end_to_end(root: Path, task_path: Path, repeats: int, floor: bool = False, server: Optional[Path] = None) -> dict:
+    times, codes = _cli_runs(root, task_path, repeats)
     res = {"median_s": statistics.median(times), "min_s": min(times), "max_s": max(times), "exit_codes": codes}
+    if server is not None:  # the same command through the warm server
+        served, served_codes = _cli_runs(root, task_path, repeats, env=dict(os.environ, WRENCHPLAN_SERVER=str(server)))
+        res["served"] = {"median_s": statistics.median(served), "min_s": min(served), "max_s": max(served),
+                         "exit_codes": served_codes}
     if floor:  # a fresh interpreter importing what the solve needs, beside the CLI runs
         floors = []
         for _ in range(repeats):
@@ -141,7 +157,29 @@ def _copy_for(root: Path, task_file: Path, overrides=()) -> Path:
     return out
 
 
-def bench_task(name: str, old: Optional[Path], repeats: int, cli_repeats: int, old_repeats: int, overrides=()) -> dict:
+@contextlib.contextmanager
+def warm_server(root: Path):
+    """A ``wrenchplan serve`` of ``root`` in a temporary folder (None if ``root`` has none)."""
+    if not (root / "wrenchplan" / "cli" / "server.py").is_file():
+        yield None
+        return
+    with tempfile.TemporaryDirectory(prefix="wp-bench-") as tmp:
+        folder = Path(tmp) / "srv"
+        proc = subprocess.Popen([sys.executable, "-c", CLI, str(root), "serve", "--folder", str(folder)],
+                                cwd=str(root), stderr=subprocess.DEVNULL)
+        try:
+            while not (folder / "server.sock").exists():
+                if proc.poll() is not None:
+                    raise RuntimeError(f"wrenchplan serve exited with {proc.returncode}")
+                time.sleep(0.1)
+            yield folder
+        finally:
+            proc.send_signal(signal.SIGINT)
+            proc.wait(timeout=60)
+
+
+def bench_task(name: str, old: Optional[Path], repeats: int, cli_repeats: int, old_repeats: int, overrides=(),
+               server: Optional[Path] = None) -> dict:
     row = {"task": name, "loadavg_before": os.getloadavg()}
     sides = (("new", ROOT, repeats),) if old is None else (("old", old, old_repeats), ("new", ROOT, repeats))
     for label, root, rep in sides:
@@ -151,7 +189,8 @@ def bench_task(name: str, old: Optional[Path], repeats: int, cli_repeats: int, o
         elif not path.is_file():  # a task the old tree lacks: this tree's file with the old tree's robot
             path = _copy_for(root, ROOT / "tasks" / f"{name}.yaml")
         row[label] = in_process(root, path, rep)
-        row[label]["cli"] = end_to_end(root, path, cli_repeats, floor=label == "new")
+        row[label]["cli"] = end_to_end(root, path, cli_repeats, floor=label == "new",
+                                       server=server if label == "new" else None)
         w = row[label].get("wall", {}).get("median_s", float("nan"))
         print(f"{name} [{label}]: solve_task {w:.2f} s, wrenchplan solve {row[label]['cli']['median_s']:.2f} s, "
               f"{row[label].get('feasible')} min slack {row[label].get('min_slack')}", file=sys.stderr, flush=True)
@@ -176,16 +215,18 @@ def _cell(side: dict) -> str:
 def new_only_markdown(res: dict) -> str:
     lines = [f"### solve: the new code alone (`--new-only`), median of {res['repeats']} runs", "",
              f"Load average {res['loadavg_start'][0]:.2f} at start, {res['loadavg_end'][0]:.2f} at end. Goal: < 1 s / < 1.5 s.", "",
-             "| task | solve_task median [s] | min-max [s] | CLI [s] | import floor [s] | verdict, min slack | rounds / config / stiffness evals |",
-             "|---|---|---|---|---|---|---|"]
+             "| task | solve_task median [s] | min-max [s] | CLI [s] | import floor [s] | CLI via warm server [s] "
+             "| verdict, min slack | rounds / config / stiffness evals |",
+             "|---|---|---|---|---|---|---|---|"]
     for t in res["tasks"]:
         d = t["new"]
         if "error" in d:
-            lines.append(f"| {t['task']} | error: {d['error'][:60]} | | | | | |")
+            lines.append(f"| {t['task']} | error: {d['error'][:60]} | | | | | | |")
             continue
         b = d["binding"]
         lines.append(f"| {t['task']} | {d['wall']['median_s']:.2f} | {d['wall']['min_s']:.2f}-{d['wall']['max_s']:.2f} | "
                      f"{d['cli']['median_s']:.2f} | {d['cli'].get('import_floor_s', float('nan')):.2f} | "
+                     f"{d['cli'].get('served', {}).get('median_s', float('nan')):.2f} | "
                      f"{'feasible' if d['feasible'] else 'INFEASIBLE'}, {d['min_slack']:.3f} {b['unit']} ({b['constraint']}) | "
                      f"{d['rounds']} / {d['config_evaluations']} / {d['stiffness_evaluations']} |")
     return "\n".join(lines)
@@ -234,9 +275,10 @@ def summary_markdown(res: dict) -> str:
     if floors:
         lines += ["", "`wrenchplan solve` (new code) against its import floor (a fresh interpreter importing "
                       "`wrenchplan.cli.main`, `wrenchplan.api` and trimesh, nothing solved), same run:", "",
-                  "| task | CLI [s] | import floor [s] | CLI minus floor [s] |", "|---|---|---|---|"]
-        lines += [f"| {name} | {c['median_s']:.2f} | {c['import_floor_s']:.2f} | {c['median_s'] - c['import_floor_s']:.2f} |"
-                  for name, c in floors]
+                  "| task | CLI [s] | import floor [s] | CLI minus floor [s] | CLI via warm server [s] |",
+                  "|---|---|---|---|---|"]
+        lines += [f"| {name} | {c['median_s']:.2f} | {c['import_floor_s']:.2f} | {c['median_s'] - c['import_floor_s']:.2f} "
+                  f"| {c.get('served', {}).get('median_s', float('nan')):.2f} |" for name, c in floors]
     for t in res["tasks"]:
         if t["new"].get("reason"):
             lines += ["", f"{t['task']} (new code): {t['new']['reason']}."]
@@ -269,10 +311,12 @@ def main(argv=None) -> int:
            "new_options": dict(overrides), "new_only": bool(args.new_only), "tasks": []}
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    for name in names:
-        res["tasks"].append(bench_task(name, old, args.repeats, args.cli_repeats, args.old_repeats, overrides))
-        res["loadavg_end"] = os.getloadavg()
-        out.write_text(json.dumps(res, indent=1, default=float))
+    with warm_server(ROOT) as server:
+        for name in names:
+            res["tasks"].append(bench_task(name, old, args.repeats, args.cli_repeats, args.old_repeats, overrides,
+                                           server=server))
+            res["loadavg_end"] = os.getloadavg()
+            out.write_text(json.dumps(res, indent=1, default=float))
     return publish(out, summary_markdown(res))
 
 

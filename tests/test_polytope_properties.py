@@ -466,3 +466,24 @@ def test_torque_polytope_matches_direct_torque_limits(seed, limit):
     if limit == 1e4:
         assert W.touches_clip(T) and W.coverage() == pytest.approx(1.0)
         assert T.volume == pytest.approx(100.0**3, rel=1e-9)
+
+
+def test_nearly_degenerate_6d_hull_gets_its_volume():
+    """The 6D W_e of tasks/extra/impossible_wrist.yaml (209 vertices): qhull's default stops on
+    a topology error there (the volume was reported as 0); the retry with Q12 must give the
+    volume of an independent triangulation (Delaunay, joggled: sum of |det| / 6!)."""
+    from math import factorial
+    from pathlib import Path
+
+    from scipy.spatial import ConvexHull, Delaunay, QhullError
+
+    V = np.load(Path(__file__).parent / "data" / "qhull_topology_6d.npy")
+    with pytest.raises(QhullError):
+        ConvexHull(V)  # the case the retry is for (else this test checks nothing)
+    poly = polytope_from_vertices(V, "W_e")
+    tri = Delaunay(V, qhull_options="QJ")
+    simplices = V[tri.simplices]
+    dets = np.linalg.det(simplices[:, 1:, :] - simplices[:, :1, :])
+    independent = np.abs(dets).sum() / factorial(6)
+    assert poly.volume > 0.0
+    assert poly.volume == pytest.approx(independent, rel=1e-6)

@@ -15,6 +15,7 @@ from typing import Optional
 
 import numpy as np
 
+from .beside import beside
 from .bounds import Infeasibility
 from .state_check import PolytopeCheck, check_state, load_task_and_model
 from .config_opt import ConfigResult
@@ -77,30 +78,42 @@ class Plan:
                 "rounds": len(self.rounds)}
 
 
-def solve_task(task: TaskSpec, model: RobotModel, warm_start: Optional[np.ndarray] = None) -> Plan:
+def solve_task(task: TaskSpec, model: RobotModel, warm_start: Optional[np.ndarray] = None,
+               fork: Optional[bool] = None) -> Plan:
     """Run Algorithm 1 on a parsed task: IK seeding (3.38, :mod:`.seeding`), (3.33) and
     (3.34) with feasibility restoration (:mod:`.restoration`), the check of the optimised
     state, and the unoptimised comparison state (:mod:`.unoptimized`). ``warm_start`` (a
     configuration, e.g. a neighbouring plan's ``q*``) is tried as the first IK seed.
+
+    The unoptimised state depends on the IK result only, so it is computed in a forked
+    child beside (3.33)/(3.34) (:mod:`.beside`; ``fork=None``: when a spare CPU and a
+    single-threaded process allow, ``False``: here, after them). The plan is the same to the
+    bit either way. ``timings["unoptimized"]`` is that computation's own time and
+    ``timings["total"]`` the wall time of the solve (less than the stages' sum when forked).
     """
     timings = {"ik": 0.0, "config": 0.0, "stiffness": 0.0}
-    t0 = time.perf_counter()
+    start = t0 = time.perf_counter()
     solutions = ik_solutions(model, task, warm_start)
     ik = next(solutions)
     timings["ik"] += time.perf_counter() - t0
     progress("ik: residual %.2e m after %d steps", ik.residual, ik.iterations)
 
-    stages = optimize_with_restoration(model, task, ik, solutions, timings)
-    config, stiff = stages.config, stages.stiffness
+    reference = beside(unoptimized_state, model, task, ik.q, fork=fork)
+    try:
+        stages = optimize_with_restoration(model, task, ik, solutions, timings)
+        config, stiff = stages.config, stages.stiffness
 
-    t0 = time.perf_counter()
-    optimized = check_state(model, task, State(config.q, config.tau_a, config.f_c, stiff.K_a))
-    timings["check"] = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        optimized = check_state(model, task, State(config.q, config.tau_a, config.f_c, stiff.K_a))
+        timings["check"] = time.perf_counter() - t0
 
+        unopt_state = reference.result()
+    finally:
+        reference.cancel()
     t0 = time.perf_counter()
-    unopt = check_state(model, task, unoptimized_state(model, task, ik.q))
-    timings["unoptimized"] = time.perf_counter() - t0
-    timings["total"] = sum(timings.values())
+    unopt = check_state(model, task, unopt_state)
+    timings["unoptimized"] = reference.seconds + time.perf_counter() - t0
+    timings["total"] = time.perf_counter() - start
     return Plan(task, model, ik, config, stiff, optimized, unopt, timings, stages.rounds, stages.infeasibility)
 
 

@@ -59,10 +59,14 @@ class Polytope:
 
     @cached_property
     def hull(self) -> Optional[ConvexHull]:
+        """qhull's hull of the vertices; None when flat. In 5D+ qhull's default can stop on a
+        "wide dupridge" topology error for nearly degenerate vertex sets (the 6D W_e of
+        tasks/extra/impossible_wrist.yaml: its volume was reported as 0); then once more with
+        ``Q12``, qhull's remedy for exactly that."""
         if len(self.vertices) <= self.dim:
             return None
         try:
-            return ConvexHull(self.vertices)
+            return convex_hull(self.vertices)
         except QhullError:
             return None
 
@@ -140,11 +144,22 @@ def polytope_from_halfspaces(A: np.ndarray, b: np.ndarray, name: str = "", hints
     return Polytope(A, b, V, name, interior=centre)
 
 
+def convex_hull(V: np.ndarray) -> ConvexHull:
+    """qhull's hull of ``V`` ``(N, d)``, once more with ``Q12`` when the default stops on a
+    topology error (raises QhullError when ``V`` is flat)."""
+    try:
+        return ConvexHull(V)
+    except QhullError as exc:
+        if "topology error" not in str(exc):
+            raise
+        return ConvexHull(V, qhull_options="Qx Q12")
+
+
 def polytope_from_vertices(V: np.ndarray, name: str = "") -> Polytope:
     """H-representation of ``conv(V)`` by qhull (``V`` full-dimensional, ``(N, d)``)."""
     V = np.asarray(V, dtype=float)
     try:
-        hull = ConvexHull(V)
+        hull = convex_hull(V)
     except QhullError as exc:
         raise NumericalError(f"polytope {name!r}: points are not full-dimensional ({exc.args[0].splitlines()[0]})") from None
     A, b = hull.equations[:, :-1], -hull.equations[:, -1]

@@ -22,6 +22,7 @@ COMMANDS = {
     "map": ("wrenchplan.cli.map", "map_cmd", "Feasibility map: solve a task over a grid of task-file values."),
     "simulate": ("wrenchplan.cli.simulate", "simulate", "Chapter 2: simulate the mast telerobot in a scenario."),
     "modes": ("wrenchplan.cli.modes", "modes", "Chapter 2: mast modes (POD) and IMU placement and estimation."),
+    "serve": ("wrenchplan.cli.server", "serve", "Keep a warm process that runs commands for WRENCHPLAN_SERVER clients."),
 }
 
 
@@ -61,4 +62,13 @@ def cli(ctx, verbose: int, quiet: bool) -> None:
 
 
 def main() -> None:  # console-script entry point
+    """Run the command here, or on a warm ``wrenchplan serve`` process when
+    ``$WRENCHPLAN_SERVER`` names one (:mod:`wrenchplan.cli.client`)."""
+    import sys
+
+    from .client import delegate
+
+    code = delegate(sys.argv[1:])
+    if code is not None:
+        sys.exit(code)
     cli()

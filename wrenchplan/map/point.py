@@ -125,14 +125,14 @@ def solve_point(job: dict) -> dict:
             import numpy as np
 
             try:
-                plan = solve_task(task, model, warm_start=np.asarray(warm, dtype=float))
+                plan = solve_task(task, model, warm_start=np.asarray(warm, dtype=float), fork=False)
                 out["warm"] = "warm"
             except UnreachableError:
                 raise
             except Exception:  # a failed warm start falls back to the cold solve below
                 plan = None
         if plan is None or not plan.verdict.accepted:
-            cold = solve_task(task, model)
+            cold = solve_task(task, model, fork=False)  # the map's workers use the cores already
             if plan is None or _better(cold, plan):
                 plan, out["warm"] = cold, ("cold" if plan is None and warm is None else "cold-fallback")
         out.update(plan_record(plan))

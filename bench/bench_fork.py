@@ -1,0 +1,88 @@
+"""Benchmark: the unoptimised state forked beside (3.33)/(3.34) against the same solve in one
+process (``solve_task(fork=True)`` vs ``fork=False``), alternating in one process, so that both
+see the same load: the ratio is the same-run speed-up. Also checks that both give the same plan
+to the bit (optimised and unoptimised ``q``, ``tau_a``, ``f_c``, ``K_a``).
+
+Usage::
+
+    python bench/bench_fork.py [--repeats 5] [--tasks bilateral_I,friction_II]
+
+Writes ``bench/results/fork.json`` and ``fork.md``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from _common import RESULTS, ROOT, provenance, publish  # noqa: E402
+
+sys.path.insert(0, str(ROOT))
+TASKS = ("bilateral_I", "bilateral_II", "bilateral_III", "friction_I", "friction_II", "friction_III",
+         "extra/impossible_wrist")
+FIELDS = ("q", "tau_a", "f_c", "K_a")
+
+
+def _states(plan):
+    return [getattr(getattr(plan, s).state, f) for s in ("optimized", "unoptimized") for f in FIELDS]
+
+
+def bench_task(name: str, repeats: int) -> dict:
+    from wrenchplan.algorithm import solve_task
+    from wrenchplan.state_check import load_task_and_model
+
+    task, model = load_task_and_model(ROOT / "tasks" / f"{name}.yaml")
+    solve_task(task, model, fork=False)  # model caches built, as in a CLI run after load
+    walls = {False: [], True: []}
+    ref, same = None, True
+    for _ in range(repeats):
+        for fork in (False, True):
+            t0 = time.perf_counter()
+            plan = solve_task(task, model, fork=fork)
+            walls[fork].append(time.perf_counter() - t0)
+            states = _states(plan)
+            ref = ref or states
+            same = same and all(np.array_equal(a, b) for a, b in zip(ref, states))
+    seq, par = statistics.median(walls[False]), statistics.median(walls[True])
+    return {"task": name, "one_process_s": seq, "forked_s": par, "speedup": seq / par, "same_plan": same,
+            "unoptimized_s": plan.timings["unoptimized"], "walls": {"one_process": walls[False], "forked": walls[True]}}
+
+
+def summary_markdown(res: dict) -> str:
+    lines = [f"### solve_task: unoptimised state forked vs in one process (median of {res['repeats']}, alternating)", "",
+             f"Load average {res['loadavg_start'][0]:.2f} at start, {res['loadavg_end'][0]:.2f} at end; "
+             f"{res['cpus']} CPUs.", "",
+             "| task | one process [s] | forked [s] | speed-up | unoptimised state [s] | same plan to the bit |",
+             "|---|---|---|---|---|---|"]
+    for t in res["tasks"]:
+        lines.append(f"| {t['task']} | {t['one_process_s']:.2f} | {t['forked_s']:.2f} | {t['speedup']:.2f}x | "
+                     f"{t['unoptimized_s']:.2f} | {'yes' if t['same_plan'] else 'NO'} |")
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--tasks", default="")
+    ap.add_argument("--out", default=str(RESULTS / "fork.json"))
+    args = ap.parse_args(argv)
+    names = [n.strip() for n in args.tasks.split(",") if n.strip()] or list(TASKS)
+    res = {"provenance": provenance(), "benchmark": "fork", "cpus": os.cpu_count(), "repeats": args.repeats,
+           "loadavg_start": os.getloadavg(), "tasks": []}
+    out = Path(args.out)
+    for name in names:
+        res["tasks"].append(bench_task(name, args.repeats))
+        res["loadavg_end"] = os.getloadavg()
+        out.write_text(json.dumps(res, indent=1, default=float))
+    return publish(out, summary_markdown(res))
+
+
+if __name__ == "__main__":
+    sys.exit(main())

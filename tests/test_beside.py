@@ -1,0 +1,126 @@
+"""The forked helper of :mod:`wrenchplan.beside`: the same value, logs, warnings, output and
+exceptions as the call made here; and a plan with the unoptimised state forked equals the
+plan computed in one process, to the bit."""
+
+from __future__ import annotations
+
+import logging
+import os
+import threading
+import time
+import warnings
+
+import numpy as np
+import pytest
+
+from wrenchplan.algorithm import solve_task
+from wrenchplan.beside import beside, can_fork
+from wrenchplan.errors import FrameNotFound, NumericalError
+from wrenchplan.io.task_file import read_task
+from conftest import TINY_TASK
+
+pytestmark = pytest.mark.skipif(not can_fork(), reason="needs fork and 2 CPUs")
+
+
+class _Keep(logging.Handler):
+    def __init__(self):
+        super().__init__(logging.DEBUG)
+        self.lines = []
+
+    def emit(self, record):
+        self.lines.append((record.levelno, record.getMessage()))
+
+
+@pytest.fixture
+def kept():
+    log = logging.getLogger("wrenchplan")
+    handler, level = _Keep(), log.level
+    log.addHandler(handler)
+    log.setLevel(logging.DEBUG)
+    yield handler.lines
+    log.removeHandler(handler)
+    log.setLevel(level)
+
+
+def _work(n):
+    log = logging.getLogger("wrenchplan.test")
+    log.info("working on %d", n)
+    rng = np.random.default_rng(n)
+    A = rng.standard_normal((n, n)) + n * np.eye(n)
+    warnings.warn(f"a warning about {n}", UserWarning)
+    print(f"printed {n}")
+    log.warning("done with %d", n)
+    return {"x": np.linalg.solve(A, rng.standard_normal(n)), "pid": os.getpid()}
+
+
+def test_forked_call_equals_the_call_here(kept, capsys):
+    here = beside(_work, 7, fork=False)
+    assert not here.forked
+    with pytest.warns(UserWarning, match="a warning about 7"):
+        a = here.result()
+    out_here = capsys.readouterr().out
+    logs_here = list(kept)
+    kept.clear()
+    job = beside(_work, 7, fork=True)
+    assert job.forked
+    with pytest.warns(UserWarning, match="a warning about 7"):
+        b = job.result()
+    assert b["pid"] != os.getpid() == a["pid"]  # it did run elsewhere
+    assert np.array_equal(a["x"], b["x"])
+    assert kept == logs_here == [(logging.INFO, "working on 7"), (logging.WARNING, "done with 7")]
+    assert capsys.readouterr().out == out_here == "printed 7\n"
+    assert job.seconds > 0.0
+
+
+def _raise(kind):
+    if kind == "numerical":
+        raise NumericalError("singular Kbar at vertex 3")
+    raise FrameNotFound("hand", ["a", "b"])  # its __init__ does not take its own args back
+
+
+def test_exceptions_come_back():
+    with pytest.raises(NumericalError, match="singular Kbar at vertex 3"):
+        beside(_raise, "numerical", fork=True).result()
+    with pytest.raises(RuntimeError, match="FrameNotFound: .*frame 'hand'"):
+        beside(_raise, "frame", fork=True).result()
+
+
+def test_a_child_that_dies_is_replaced_by_the_call_here():
+    parent = os.getpid()
+
+    def fragile():
+        if os.getpid() != parent:
+            os._exit(3)  # dies without an answer
+        return 42
+
+    assert beside(fragile, fork=True).result() == 42
+
+
+def test_cancel_stops_the_child():
+    job = beside(time.sleep, 60, fork=True)
+    proc = job.proc
+    job.cancel()
+    assert job.proc is None and not proc.is_alive() and proc.exitcode is not None
+    job.cancel()  # idempotent
+
+
+def test_no_fork_from_a_threaded_process():
+    stop = threading.Event()
+    t = threading.Thread(target=stop.wait)
+    t.start()
+    try:
+        assert not can_fork() and not beside(_work, 3).forked
+    finally:
+        stop.set()
+        t.join()
+
+
+def test_plan_with_the_unoptimized_state_forked_is_the_same(tiny):
+    task = read_task(TINY_TASK)
+    a = solve_task(task, tiny, fork=False)
+    b = solve_task(task, tiny, fork=True)
+    for x, y in ((a.optimized, b.optimized), (a.unoptimized, b.unoptimized)):
+        for field in ("q", "tau_a", "f_c", "K_a"):
+            assert np.array_equal(getattr(x.state, field), getattr(y.state, field))
+        assert x.verdict.to_dict() == y.verdict.to_dict()
+    assert b.timings["total"] > 0.0 and a.timings["unoptimized"] > 0.0

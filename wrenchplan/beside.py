@@ -1,0 +1,142 @@
+"""Run one independent computation in a forked child while this process goes on.
+
+Algorithm 1's unoptimised comparison state (:mod:`.unoptimized`) depends only on the IK
+result, not on (3.33)/(3.34): on a machine with a spare core it can run beside them.
+:func:`beside` forks (the child shares the parent's model, no pickling of pinocchio or
+coal objects), and :meth:`Beside.result` returns what the child computed, as if the call
+had run here at that point: its log records are replayed through the ``wrenchplan``
+logger, its warnings re-issued, its output written, its exception re-raised. Same code,
+same inputs, so the same bits as the call in this process.
+
+Forking is only done where it is safe and useful: POSIX ``fork``, at least 2 CPUs for this
+process, and a single-threaded parent (a Dask worker runs tasks in threads: never forked).
+Otherwise, or when the child dies without an answer, the call runs here at ``result()``.
+"""
+
+from __future__ import annotations
+
+import io
+import logging
+import os
+import pickle
+import sys
+import threading
+import time
+import warnings
+from typing import Any, Callable, Optional
+
+log = logging.getLogger("wrenchplan")
+
+
+def can_fork() -> bool:
+    """True when forking a helper here is safe (single-threaded, ``fork`` start method) and
+    useful (at least 2 CPUs available to this process)."""
+    import multiprocessing
+
+    if "fork" not in multiprocessing.get_all_start_methods() or threading.active_count() > 1:
+        return False
+    try:
+        cpus = len(os.sched_getaffinity(0))
+    except AttributeError:  # not Linux
+        cpus = os.cpu_count() or 1
+    return cpus >= 2 and not multiprocessing.current_process().daemon
+
+
+class _Records(logging.Handler):
+    def __init__(self) -> None:
+        super().__init__(logging.DEBUG)
+        self.records = []
+
+    def emit(self, record) -> None:
+        self.records.append((record.levelno, record.getMessage()))
+
+
+def _child(conn, fn, args) -> None:
+    """In the fork: run ``fn(*args)`` with logs, warnings and output captured; send them."""
+    handler = _Records()
+    log.handlers = [handler]
+    out, err = io.StringIO(), io.StringIO()
+    sys.stdout, sys.stderr = out, err
+    with warnings.catch_warnings(record=True) as caught:
+        t0 = time.perf_counter()
+        try:
+            value, exc = fn(*args), None
+        except BaseException as e:  # noqa: BLE001 - every failure goes back to the parent
+            value, exc = None, e
+        elapsed = time.perf_counter() - t0
+    shown = [(w.message, w.category, w.filename, w.lineno) for w in caught]
+    message = {"value": value, "exc": exc, "seconds": elapsed, "logs": handler.records, "warnings": shown,
+               "out": out.getvalue(), "err": err.getvalue()}
+    try:  # what cannot make the round trip (an exception whose __init__ differs from its args) is said in words
+        blob = pickle.dumps(message)
+        pickle.loads(blob)
+    except Exception as e:
+        failed = exc if exc is not None else e
+        blob = pickle.dumps(dict(message, value=None, warnings=[],
+                                 exc=RuntimeError(f"{type(failed).__name__}: {failed}")))
+    conn.send_bytes(blob)
+    conn.close()
+
+
+class Beside:
+    """A call started by :func:`beside`; :meth:`result` waits for it."""
+
+    def __init__(self, fn: Callable, args: tuple, fork: bool) -> None:
+        self.fn, self.args, self.proc, self.conn = fn, args, None, None
+        #: wall time of the call itself [s] (in the child, or here)
+        self.seconds = 0.0
+        if fork:
+            import multiprocessing
+
+            ctx = multiprocessing.get_context("fork")
+            self.conn, child_end = ctx.Pipe(duplex=False)
+            self.proc = ctx.Process(target=_child, args=(child_end, fn, args), daemon=True)
+            self.proc.start()
+            child_end.close()
+
+    @property
+    def forked(self) -> bool:
+        return self.proc is not None
+
+    def result(self) -> Any:
+        """The call's value (its exception re-raised), replaying its logs and warnings here."""
+        if self.proc is None:
+            t0 = time.perf_counter()
+            try:
+                return self.fn(*self.args)
+            finally:
+                self.seconds = time.perf_counter() - t0
+        try:
+            message = pickle.loads(self.conn.recv_bytes())
+        except (EOFError, OSError):  # the child died without an answer: run it here
+            proc = self.proc
+            self.cancel()
+            log.debug("the forked helper gave no answer (exit code %s); running it here", proc.exitcode)
+            return self.result()
+        self.proc.join(timeout=5.0)  # it has answered and is exiting
+        self.cancel()
+        for level, text in message["logs"]:
+            log.log(level, "%s", text)
+        for msg, category, filename, lineno in message["warnings"]:
+            warnings.warn_explicit(msg, category, filename, lineno)
+        sys.stdout.write(message["out"])
+        sys.stderr.write(message["err"])
+        self.seconds = message["seconds"]
+        if message["exc"] is not None:
+            raise message["exc"]
+        return message["value"]
+
+    def cancel(self) -> None:
+        """Stop and reap the child (if any); idempotent."""
+        if self.proc is not None:
+            if self.proc.is_alive():
+                self.proc.kill()
+            self.proc.join()
+            self.conn.close()
+            self.proc = None
+
+
+def beside(fn: Callable, *args, fork: Optional[bool] = None) -> Beside:
+    """Start ``fn(*args)`` in a forked child (``fork=None``: when :func:`can_fork`), else
+    defer it to :meth:`Beside.result`. ``fn``'s result must pickle (arrays, dataclasses)."""
+    return Beside(fn, args, can_fork() if fork is None else fork)
