@@ -19,7 +19,7 @@ from wrenchplan.errors import FrameNotFound, NumericalError
 from wrenchplan.io.task_file import read_task
 from conftest import TINY_TASK
 
-pytestmark = pytest.mark.skipif(not can_fork(), reason="needs fork and 2 CPUs")
+pytestmark = pytest.mark.skipif(not can_fork(), reason="needs fork, 2 CPUs and no other threads at collection")
 
 
 class _Keep(logging.Handler):
@@ -81,8 +81,27 @@ def _raise(kind):
 def test_exceptions_come_back():
     with pytest.raises(NumericalError, match="singular Kbar at vertex 3"):
         beside(_raise, "numerical", fork=True).result()
-    with pytest.raises(RuntimeError, match="FrameNotFound: .*frame 'hand'"):
+    # one that cannot be unpickled: the call is made here instead, so its own type comes back
+    with pytest.raises(FrameNotFound, match="frame 'hand'"):
         beside(_raise, "frame", fork=True).result()
+
+
+def _warn_here():
+    warnings.warn("the same location", UserWarning)
+
+
+def test_a_warning_is_shown_once_per_location_across_parent_and_child():
+    with warnings.catch_warnings(record=True) as shown:
+        warnings.simplefilter("default")
+        _warn_here()  # shown
+        beside(_warn_here, fork=True).result()  # the same location: not again
+        _warn_here()
+        assert len(shown) == 1
+    with warnings.catch_warnings(record=True) as shown:
+        warnings.simplefilter("default")
+        beside(_warn_here, fork=True).result()  # first here: shown, then the parent's is not
+        _warn_here()
+        assert len(shown) == 1 and "the same location" in str(shown[0].message)
 
 
 def test_a_child_that_dies_is_replaced_by_the_call_here():

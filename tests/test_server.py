@@ -101,6 +101,28 @@ def test_ctrl_c_on_the_client_stops_the_command_on_the_server(server, tmp_path):
     assert after.returncode == 0, after.stderr  # the server serves on
 
 
+def test_a_client_that_dies_stops_its_command(server, tmp_path):
+    env = dict(os.environ, WRENCHPLAN_SERVER=str(server))
+    out = tmp_path / "plan"
+    proc = subprocess.Popen([sys.executable, "-c", ENTRY, "solve", "tasks/friction_I.yaml", "--out", str(out), "--verify"],
+                            env=env, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    for line in proc.stderr:
+        if line.startswith("verify: simulating"):
+            break
+    proc.kill()  # no chance to say anything: the server sees its connection end
+    proc.wait()
+    after = wrenchplan(["-q", "solve", TINY_TASK, "--out", tmp_path / "next"], server=server)
+    assert after.returncode == 0, after.stderr  # served after the dead client's command stopped
+    assert (out / "solution.json").exists() and not (out / "verify").exists()
+
+
+def test_an_unsafe_folder_is_not_used(server, tmp_path, capsys):
+    link = tmp_path / "link"
+    link.symlink_to(server)
+    assert delegate(["solve", "x.yaml"], environ=dict(os.environ, WRENCHPLAN_SERVER=str(link))) is None
+    assert "not a safe server folder" in capsys.readouterr().err
+
+
 def test_stale_absent_and_local_commands_run_here(server, tmp_path, capsys):
     env = dict(os.environ, WRENCHPLAN_SERVER=str(server))
     assert delegate(["solve", "x.yaml"], environ=env, fp="other code") is None

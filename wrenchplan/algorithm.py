@@ -98,8 +98,9 @@ def solve_task(task: TaskSpec, model: RobotModel, warm_start: Optional[np.ndarra
     timings["ik"] += time.perf_counter() - t0
     progress("ik: residual %.2e m after %d steps", ik.residual, ik.iterations)
 
-    reference = beside(unoptimized_state, model, task, ik.q, fork=fork)
+    reference = None
     try:
+        reference = beside(unoptimized_state, model, task, ik.q, fork=fork)
         stages = optimize_with_restoration(model, task, ik, solutions, timings)
         config, stiff = stages.config, stages.stiffness
 
@@ -109,7 +110,8 @@ def solve_task(task: TaskSpec, model: RobotModel, warm_start: Optional[np.ndarra
 
         unopt_state = reference.result()
     finally:
-        reference.cancel()
+        if reference is not None:
+            reference.cancel()
     t0 = time.perf_counter()
     unopt = check_state(model, task, unopt_state)
     timings["unoptimized"] = reference.seconds + time.perf_counter() - t0

@@ -58,6 +58,7 @@ def _child(conn, fn, args) -> None:
     out, err = io.StringIO(), io.StringIO()
     sys.stdout, sys.stderr = out, err
     with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")  # every warning goes back; the parent's filters decide
         t0 = time.perf_counter()
         try:
             value, exc = fn(*args), None
@@ -67,15 +68,23 @@ def _child(conn, fn, args) -> None:
     shown = [(w.message, w.category, w.filename, w.lineno) for w in caught]
     message = {"value": value, "exc": exc, "seconds": elapsed, "logs": handler.records, "warnings": shown,
                "out": out.getvalue(), "err": err.getvalue()}
-    try:  # what cannot make the round trip (an exception whose __init__ differs from its args) is said in words
-        blob = pickle.dumps(message)
+    try:  # what cannot make the round trip (an exception whose __init__ differs from its args)
+        blob = pickle.dumps(message)  # is not sent: the parent then makes the call itself
         pickle.loads(blob)
-    except Exception as e:
-        failed = exc if exc is not None else e
-        blob = pickle.dumps(dict(message, value=None, warnings=[],
-                                 exc=RuntimeError(f"{type(failed).__name__}: {failed}")))
+    except Exception:
+        blob = pickle.dumps({"again": True})
     conn.send_bytes(blob)
     conn.close()
+
+
+def _rewarn(message, category, filename: str, lineno: int) -> None:
+    """Issue a warning recorded in the child as its own code would have here: with the
+    registry of the module it came from, so that "once per location" holds across both."""
+    module = next((m for m in list(sys.modules.values())
+                   if getattr(m, "__file__", None) == filename), None)
+    registry = module.__dict__.setdefault("__warningregistry__", {}) if module is not None else None
+    warnings.warn_explicit(message, category, filename, lineno,
+                           module=module.__name__ if module is not None else None, registry=registry)
 
 
 class Beside:
@@ -90,9 +99,15 @@ class Beside:
 
             ctx = multiprocessing.get_context("fork")
             self.conn, child_end = ctx.Pipe(duplex=False)
-            self.proc = ctx.Process(target=_child, args=(child_end, fn, args), daemon=True)
-            self.proc.start()
-            child_end.close()
+            try:
+                self.proc = ctx.Process(target=_child, args=(child_end, fn, args), daemon=True)
+                self.proc.start()
+            except OSError as exc:  # no fork (memory, process limit): the call runs here
+                log.debug("fork failed (%s); the call runs here", exc)
+                self.proc = None
+                self.conn.close()
+            finally:
+                child_end.close()
 
     @property
     def forked(self) -> bool:
@@ -115,10 +130,12 @@ class Beside:
             return self.result()
         self.proc.join(timeout=5.0)  # it has answered and is exiting
         self.cancel()
+        if message.get("again"):  # its outcome could not be sent back: make the call here
+            return self.result()
         for level, text in message["logs"]:
             log.log(level, "%s", text)
         for msg, category, filename, lineno in message["warnings"]:
-            warnings.warn_explicit(msg, category, filename, lineno)
+            _rewarn(msg, category, filename, lineno)
         sys.stdout.write(message["out"])
         sys.stderr.write(message["err"])
         self.seconds = message["seconds"]

@@ -75,6 +75,30 @@ def _note(message: str) -> None:
     sys.stderr.flush()
 
 
+def private(folder: Path) -> Optional[str]:
+    """Why ``folder`` is not a safe server folder (a symlink, not yours, open to others), or None."""
+    import stat
+
+    try:
+        st = os.lstat(folder)
+    except OSError as exc:
+        return f"cannot read it ({exc.strerror})"
+    if stat.S_ISLNK(st.st_mode) or not stat.S_ISDIR(st.st_mode):
+        return "it is not a folder (a symlink?)"
+    if st.st_uid != os.getuid() or stat.S_IMODE(st.st_mode) & 0o077:
+        return f"it must be yours with mode 0700 (it is {stat.S_IMODE(st.st_mode):o})"
+    return None
+
+
+def _read_key(path: Path) -> bytes:
+    fd = os.open(path, os.O_RDONLY | os.O_NOFOLLOW)
+    with os.fdopen(fd, "rb") as f:
+        st = os.fstat(f.fileno())
+        if st.st_uid != os.getuid() or st.st_mode & 0o077:
+            raise PermissionError(f"{path} is not yours alone")
+        return f.read()
+
+
 def delegate(argv: List[str], environ=os.environ, fp: Optional[str] = None) -> Optional[int]:
     """Run ``wrenchplan ARGV`` on the server named by ``$WRENCHPLAN_SERVER``; its exit code,
     or None when the command is to run in this process."""
@@ -84,11 +108,18 @@ def delegate(argv: List[str], environ=os.environ, fp: Optional[str] = None) -> O
     if not (folder / SOCKET).exists():
         _note(f"no server at {folder} (${ENV}); running here. Start one with `wrenchplan serve`")
         return None
+    unsafe = private(folder)
+    if unsafe:
+        _note(f"{folder} is not a safe server folder: {unsafe}; running here")
+        return None
     from multiprocessing.connection import Client
 
     try:
-        key = (folder / KEY).read_bytes()
+        key = _read_key(folder / KEY)
         conn = Client(str(folder / SOCKET), family="AF_UNIX", authkey=key)
+    except KeyboardInterrupt:  # Ctrl-C while the server is busy with another client
+        _note("interrupted while waiting for the server; nothing ran")
+        return 130
     except (OSError, EOFError) as exc:
         _note(f"the server at {folder} does not answer ({type(exc).__name__}: {exc}); running here")
         return None
@@ -98,22 +129,39 @@ def delegate(argv: List[str], environ=os.environ, fp: Optional[str] = None) -> O
     umask = os.umask(0)
     os.umask(umask)
     with conn:
-        conn.send({"argv": list(argv), "cwd": os.getcwd(), "env": dict(environ), "umask": umask,
-                   "fingerprint": fp or fingerprint()})
-        kind, value = conn.recv()
+        try:
+            conn.send({"argv": list(argv), "cwd": os.getcwd(), "env": dict(environ), "umask": umask,
+                       "fingerprint": fp or fingerprint()})
+            kind, value = conn.recv()
+        except KeyboardInterrupt:
+            _note("interrupted while waiting for the server; nothing ran")
+            return 130
         if kind != "ready":
             _note(f"{value}; running here")
             return None
-        return _relay(conn, int(value))
+        return _relay(conn)
 
 
-def _relay(conn, server_pid: int) -> int:
-    """Copy the server's output to stdout/stderr until its exit code arrives; Ctrl-C here
-    interrupts the command there (SIGUSR1), which then answers like a local Ctrl-C."""
+def _relay(conn) -> int:
+    """Copy the server's output to stdout/stderr until its exit code arrives. Ctrl-C here
+    sends ``("interrupt", None)`` on this connection (the server stops this command only,
+    which then answers like a local Ctrl-C); reads are not broken by it (no exception)."""
     streams = {"out": sys.stdout, "err": sys.stderr}
-    while True:
+
+    def interrupt(signum, frame):
         try:
-            kind, value = conn.recv()
+            conn.send(("interrupt", None))
+        except OSError:
+            pass
+
+    previous = signal.signal(signal.SIGINT, interrupt)
+    try:
+        while True:
+            try:
+                kind, value = conn.recv()
+            except (EOFError, OSError):
+                _note("the server closed the connection before the command ended")
+                return 3
             if kind == "exit":
                 return int(value)
             stream = streams[kind]
@@ -122,8 +170,5 @@ def _relay(conn, server_pid: int) -> int:
             else:
                 stream.write(value.decode("utf-8", "replace"))
             stream.flush()
-        except KeyboardInterrupt:
-            os.kill(server_pid, signal.SIGUSR1)
-        except EOFError:
-            _note("the server closed the connection before the command ended")
-            return 3
+    finally:
+        signal.signal(signal.SIGINT, previous)

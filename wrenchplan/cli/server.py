@@ -15,7 +15,6 @@ import json
 import os
 import secrets
 import signal
-import stat
 import sys
 import traceback
 import warnings
@@ -23,12 +22,15 @@ from pathlib import Path
 
 import click
 
-from .client import KEY, PIDFILE, SOCKET, default_folder, fingerprint
+from .client import KEY, PIDFILE, SOCKET, default_folder, fingerprint, private
 from .options import BadInput
 
 #: what a solve imports, loaded before the socket opens (the point of the server)
 WARM = ("wrenchplan.api", "wrenchplan.algorithm", "wrenchplan.cli.solve", "wrenchplan.cli.verify",
         "wrenchplan.cli.check_polytope", "wrenchplan.cli.report", "scipy.optimize", "trimesh")
+
+
+LOCK = "server.lock"
 
 
 class _Pipe(io.RawIOBase):
@@ -59,22 +61,41 @@ def _text(conn, tag: str) -> io.TextIOWrapper:
 
 
 class _Busy:
-    """SIGUSR1 (sent by a client on Ctrl-C) interrupts the running command only; SIGINT or
-    SIGTERM to the server interrupts it too and then stops the server."""
+    """The running request's connection. The connection is in O_ASYNC mode: a message from the
+    client (its Ctrl-C: ``("interrupt", None)``) or its end (the client died) raises SIGIO here,
+    and :meth:`on_io` interrupts that request's command only. SIGINT or SIGTERM to the server
+    interrupts it too and then stops the server."""
 
-    active = False
+    conn = None
     stopping = False
 
     @classmethod
-    def interrupt(cls, signum, frame) -> None:
-        if cls.active:
-            cls.active = False
-            raise KeyboardInterrupt("interrupted by the client")
+    def on_io(cls, signum, frame) -> None:
+        conn = cls.conn
+        if conn is None:
+            return
+        try:
+            if not conn.poll(0):
+                return  # writable again, not a message
+            conn.recv()
+        except (EOFError, OSError):
+            pass  # the client is gone
+        cls.conn = None
+        raise KeyboardInterrupt("interrupted by the client")
 
     @classmethod
     def stop(cls, signum, frame) -> None:
         cls.stopping = True
         raise KeyboardInterrupt("server stopped")
+
+
+def _watch(conn) -> None:
+    """Deliver SIGIO to this process when ``conn`` has something to read (or ends)."""
+    import fcntl
+
+    fd = conn.fileno()
+    fcntl.fcntl(fd, fcntl.F_SETOWN, os.getpid())
+    fcntl.fcntl(fd, fcntl.F_SETFL, fcntl.fcntl(fd, fcntl.F_GETFL) | os.O_ASYNC)
 
 
 def run_request(request: dict, out, err) -> int:
@@ -88,7 +109,6 @@ def run_request(request: dict, out, err) -> int:
         os.environ.clear()
         os.environ.update(request["env"])
         with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err), warnings.catch_warnings():
-            _Busy.active = True
             try:
                 cli.main(args=request["argv"], prog_name="wrenchplan", standalone_mode=True)
             except SystemExit as exc:
@@ -99,7 +119,7 @@ def run_request(request: dict, out, err) -> int:
                 err.write(f"internal error in the server:\n{traceback.format_exc()}")
                 code = 3
             finally:
-                _Busy.active = False
+                _Busy.conn = None
                 out.flush()
                 err.flush()
     finally:
@@ -117,7 +137,16 @@ def _handle(conn, own: str) -> None:
                             "restart it"))
         return
     conn.send(("ready", os.getpid()))
-    code = run_request(request, _text(conn, "out"), _text(conn, "err"))
+    try:
+        _Busy.conn = conn
+        _watch(conn)
+        if conn.poll(0):  # interrupted before the watch began
+            _Busy.on_io(None, None)
+        code = run_request(request, _text(conn, "out"), _text(conn, "err"))
+    except KeyboardInterrupt:  # an interrupt in the instants around the command: its code is 130
+        code = 130
+    finally:
+        _Busy.conn = None
     with contextlib.suppress(OSError):
         conn.send(("exit", code))
 
@@ -125,22 +154,24 @@ def _handle(conn, own: str) -> None:
 def _private_folder(folder: Path) -> None:
     try:
         folder.mkdir(mode=0o700, parents=True, exist_ok=True)
-        st = folder.stat()
     except OSError as exc:
         raise BadInput(f"{folder}: cannot make the server folder ({exc.strerror or exc})") from None
-    if st.st_uid != os.getuid() or stat.S_IMODE(st.st_mode) & 0o077:
-        raise BadInput(f"{folder}: the server folder must be owned by you with mode 0700 "
-                                   f"(it is {stat.S_IMODE(st.st_mode):o}); choose another with --folder")
+    unsafe = private(folder)
+    if unsafe:
+        raise BadInput(f"{folder}: not a safe server folder: {unsafe}; choose another with --folder")
 
 
-def _running(folder: Path):
-    """The pid of a live server in ``folder``, else None."""
+def _lock(folder: Path) -> int:
+    """An exclusive lock held for the server's lifetime (a second ``serve`` there is refused)."""
+    import fcntl
+
+    fd = os.open(folder / LOCK, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW, 0o600)
     try:
-        pid = int(json.loads((folder / PIDFILE).read_text())["pid"])
-        os.kill(pid, 0)
-        return pid
-    except (OSError, ValueError, KeyError):
-        return None
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        os.close(fd)
+        raise BadInput(f"{folder}: a server already runs there") from None
+    return fd
 
 
 @click.command("serve")
@@ -156,13 +187,11 @@ def serve(folder):
 
     path = Path(folder).expanduser() if folder else default_folder()
     _private_folder(path)
-    pid = _running(path)
-    if pid is not None and pid != os.getpid():
-        raise BadInput(f"{path}: a server already runs there (pid {pid})")
+    lock = _lock(path)  # held until this process ends
     for name in WARM:
         importlib.import_module(name)
     own = fingerprint()
-    for name in (SOCKET, KEY, PIDFILE):
+    for name in (SOCKET, KEY, PIDFILE):  # a dead server's (the lock says none is alive)
         (path / name).unlink(missing_ok=True)
     key = secrets.token_bytes(32)
     fd = os.open(path / KEY, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
@@ -174,7 +203,7 @@ def serve(folder):
         (path / KEY).unlink(missing_ok=True)
         raise BadInput(f"{path / SOCKET}: cannot listen there ({exc.strerror or exc}); choose a shorter --folder") from None
     (path / PIDFILE).write_text(json.dumps({"pid": os.getpid()}))
-    signal.signal(signal.SIGUSR1, _Busy.interrupt)
+    signal.signal(signal.SIGIO, _Busy.on_io)
     signal.signal(signal.SIGINT, _Busy.stop)
     signal.signal(signal.SIGTERM, _Busy.stop)
     click.echo(f"wrenchplan server (pid {os.getpid()}) at {path}; clients: WRENCHPLAN_SERVER={path}", err=True)
@@ -195,5 +224,6 @@ def serve(folder):
         listener.close()
         for name in (SOCKET, KEY, PIDFILE):
             (path / name).unlink(missing_ok=True)
+    os.close(lock)
     click.echo("wrenchplan server stopped", err=True)
     sys.exit(0)
