@@ -126,13 +126,14 @@ def _cli_runs(root: Path, task_path: Path, repeats: int, env: Optional[dict] = N
     return times, codes
 
 
+def _spread(times, codes) -> dict:
+    return {"median_s": statistics.median(times), "min_s": min(times), "max_s": max(times), "exit_codes": codes}
+
+
 def end_to_end(root: Path, task_path: Path, repeats: int, floor: bool = False, server: Optional[Path] = None) -> dict:
-    times, codes = _cli_runs(root, task_path, repeats)
-    res = {"median_s": statistics.median(times), "min_s": min(times), "max_s": max(times), "exit_codes": codes}
+    res = _spread(*_cli_runs(root, task_path, repeats))
     if server is not None:  # the same command through the warm server
-        served, served_codes = _cli_runs(root, task_path, repeats, env=dict(os.environ, WRENCHPLAN_SERVER=str(server)))
-        res["served"] = {"median_s": statistics.median(served), "min_s": min(served), "max_s": max(served),
-                         "exit_codes": served_codes}
+        res["served"] = _spread(*_cli_runs(root, task_path, repeats, env=dict(os.environ, WRENCHPLAN_SERVER=str(server))))
     if floor:  # a fresh interpreter importing what the solve needs, beside the CLI runs
         floors = []
         for _ in range(repeats):

@@ -84,14 +84,20 @@ def test_server_bad_input_and_relative_paths(server, tmp_path):
     assert ok.returncode == 0 and ok.stderr == "" and (tmp_path / "reports").is_dir()
 
 
-def test_ctrl_c_on_the_client_stops_the_command_on_the_server(server, tmp_path):
+def _simulating(server, out: Path) -> subprocess.Popen:
+    """A served ``solve --verify`` client, returned once the server is in its 16 s simulation."""
     env = dict(os.environ, WRENCHPLAN_SERVER=str(server))
-    out = tmp_path / "plan"
     proc = subprocess.Popen([sys.executable, "-c", ENTRY, "solve", "tasks/friction_I.yaml", "--out", str(out), "--verify"],
                             env=env, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     for line in proc.stderr:
         if line.startswith("verify: simulating"):
             break
+    return proc
+
+
+def test_ctrl_c_on_the_client_stops_the_command_on_the_server(server, tmp_path):
+    out = tmp_path / "plan"
+    proc = _simulating(server, out)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err
@@ -102,13 +108,8 @@ def test_ctrl_c_on_the_client_stops_the_command_on_the_server(server, tmp_path):
 
 
 def test_a_client_that_dies_stops_its_command(server, tmp_path):
-    env = dict(os.environ, WRENCHPLAN_SERVER=str(server))
     out = tmp_path / "plan"
-    proc = subprocess.Popen([sys.executable, "-c", ENTRY, "solve", "tasks/friction_I.yaml", "--out", str(out), "--verify"],
-                            env=env, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    for line in proc.stderr:
-        if line.startswith("verify: simulating"):
-            break
+    proc = _simulating(server, out)
     proc.kill()  # no chance to say anything: the server sees its connection end
     proc.wait()
     after = wrenchplan(["-q", "solve", TINY_TASK, "--out", tmp_path / "next"], server=server)
@@ -150,3 +151,10 @@ def test_serve_refuses_a_shared_or_busy_folder(server, tmp_path):
     assert res.exit_code == 2 and "mode 0700" in res.output
     res = CliRunner().invoke(cli, ["serve", "--folder", str(server)])
     assert res.exit_code == 2 and "already runs there" in res.output
+    (tmp_path / "a_file").write_text("")
+    res = CliRunner().invoke(cli, ["serve", "--folder", str(tmp_path / "a_file" / "srv")])
+    assert res.exit_code == 2 and "cannot make the server folder" in res.output and "Traceback" not in res.output
+    deep = tmp_path / ("d" * 120)  # a socket path over AF_UNIX's 107 bytes
+    res = CliRunner().invoke(cli, ["serve", "--folder", str(deep)])
+    assert res.exit_code == 2 and "cannot listen there" in res.output and "--folder" in res.output
+    assert not (deep / "server.key").exists()  # nothing left behind but the lock

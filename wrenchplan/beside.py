@@ -5,8 +5,9 @@ result, not on (3.33)/(3.34): on a machine with a spare core it can run beside t
 :func:`beside` forks (the child shares the parent's model, no pickling of pinocchio or
 coal objects), and :meth:`Beside.result` returns what the child computed, as if the call
 had run here at that point: its log records are replayed through the ``wrenchplan``
-logger, its warnings re-issued, its output written, its exception re-raised. Same code,
-same inputs, so the same bits as the call in this process.
+logger, its warnings re-issued (with the issuing module's registry: once per location across
+both), its output written, its exception re-raised. Same code, same inputs, so the same bits
+as the call in this process.
 
 Forking is only done where it is safe and useful: POSIX ``fork``, at least 2 CPUs for this
 process, and a single-threaded parent (a Dask worker runs tasks in threads: never forked).
@@ -155,5 +156,7 @@ class Beside:
 
 def beside(fn: Callable, *args, fork: Optional[bool] = None) -> Beside:
     """Start ``fn(*args)`` in a forked child (``fork=None``: when :func:`can_fork`), else
-    defer it to :meth:`Beside.result`. ``fn``'s result must pickle (arrays, dataclasses)."""
+    defer it to :meth:`Beside.result`. An outcome that does not survive pickling (a result, or an
+    exception whose ``__init__`` does not take its own ``args``) makes :meth:`Beside.result` call
+    ``fn`` here instead, as does a child that dies."""
     return Beside(fn, args, can_fork() if fork is None else fork)

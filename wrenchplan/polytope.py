@@ -59,10 +59,7 @@ class Polytope:
 
     @cached_property
     def hull(self) -> Optional[ConvexHull]:
-        """qhull's hull of the vertices; None when flat. In 5D+ qhull's default can stop on a
-        "wide dupridge" topology error for nearly degenerate vertex sets (the 6D W_e of
-        tasks/extra/impossible_wrist.yaml: its volume was reported as 0); then once more with
-        ``Q12``, qhull's remedy for exactly that."""
+        """qhull's hull of the vertices (:func:`convex_hull`); None when flat."""
         if len(self.vertices) <= self.dim:
             return None
         try:
@@ -145,8 +142,10 @@ def polytope_from_halfspaces(A: np.ndarray, b: np.ndarray, name: str = "", hints
 
 
 def convex_hull(V: np.ndarray) -> ConvexHull:
-    """qhull's hull of ``V`` ``(N, d)``, once more with ``Q12`` when the default stops on a
-    topology error (raises QhullError when ``V`` is flat)."""
+    """qhull's hull of ``V`` ``(N, d)``; raises QhullError when ``V`` is flat. In 5D+ qhull's
+    default can stop on a "wide dupridge" topology error for nearly degenerate vertex sets (the
+    6D W_e of tasks/extra/impossible_wrist.yaml: its volume was reported as 0); then once more
+    with ``Q12``, qhull's remedy for exactly that."""
     try:
         return ConvexHull(V)
     except QhullError as exc:

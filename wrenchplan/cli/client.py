@@ -15,7 +15,6 @@ source files changed since it started), the command runs here, after one line on
 
 from __future__ import annotations
 
-import hashlib
 import os
 import signal
 import sys
@@ -25,7 +24,7 @@ from typing import List, Optional, Sequence
 ENV = "WRENCHPLAN_SERVER"
 #: commands a server runs; ``map`` (its own pool or Dask cluster) and ``serve`` always run here
 DELEGATED = frozenset({"solve", "check-polytope", "verify", "report", "robot", "simulate", "modes"})
-SOCKET, KEY, PIDFILE = "server.sock", "server.key", "server.pid"
+SOCKET, KEY = "server.sock", "server.key"
 _TOP_FLAGS = frozenset({"-q", "--quiet", "-v", "--verbose"})
 
 
@@ -51,6 +50,8 @@ def server_folder(value: Optional[str]) -> Optional[Path]:
 def fingerprint() -> str:
     """A hash of wrenchplan's version and its source files' names, sizes and mtimes: a server
     started before an edit (or a reinstall) does not run this client's code."""
+    import hashlib
+
     from .. import __version__
 
     root = Path(__file__).resolve().parents[1]

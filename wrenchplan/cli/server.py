@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import contextlib
 import io
-import json
 import os
 import secrets
 import signal
@@ -22,7 +21,7 @@ from pathlib import Path
 
 import click
 
-from .client import KEY, PIDFILE, SOCKET, default_folder, fingerprint, private
+from .client import KEY, SOCKET, default_folder, fingerprint, private
 from .options import BadInput
 
 #: what a solve imports, loaded before the socket opens (the point of the server)
@@ -31,6 +30,8 @@ WARM = ("wrenchplan.api", "wrenchplan.algorithm", "wrenchplan.cli.solve", "wrenc
 
 
 LOCK = "server.lock"
+#: what a server leaves in its folder while it runs (the lock file stays)
+FILES = (SOCKET, KEY)
 
 
 class _Pipe(io.RawIOBase):
@@ -191,7 +192,7 @@ def serve(folder):
     for name in WARM:
         importlib.import_module(name)
     own = fingerprint()
-    for name in (SOCKET, KEY, PIDFILE):  # a dead server's (the lock says none is alive)
+    for name in FILES:  # a dead server's (the lock says none is alive)
         (path / name).unlink(missing_ok=True)
     key = secrets.token_bytes(32)
     fd = os.open(path / KEY, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
@@ -201,8 +202,8 @@ def serve(folder):
         listener = Listener(str(path / SOCKET), family="AF_UNIX", authkey=key)
     except OSError as exc:  # e.g. a socket path over the 107 bytes AF_UNIX allows
         (path / KEY).unlink(missing_ok=True)
+        os.close(lock)
         raise BadInput(f"{path / SOCKET}: cannot listen there ({exc.strerror or exc}); choose a shorter --folder") from None
-    (path / PIDFILE).write_text(json.dumps({"pid": os.getpid()}))
     signal.signal(signal.SIGIO, _Busy.on_io)
     signal.signal(signal.SIGINT, _Busy.stop)
     signal.signal(signal.SIGTERM, _Busy.stop)
@@ -222,7 +223,7 @@ def serve(folder):
         pass
     finally:
         listener.close()
-        for name in (SOCKET, KEY, PIDFILE):
+        for name in FILES:
             (path / name).unlink(missing_ok=True)
     os.close(lock)
     click.echo("wrenchplan server stopped", err=True)
