@@ -43,7 +43,7 @@ class Plan:
         config: nominal configuration (3.33).
         stiffness: active stiffness (3.34).
         optimized: the check of ``(q*, tau_a*, f_c*, K_a*)``.
-        unoptimized: the check of the unoptimised state.
+        unoptimized: the check of the unoptimised state (``None`` when not asked for).
         timings: wall time per stage [s].
         rounds: the record of every optimisation round.
         infeasibility: why there is no plan (a sound bound, or the best search result), or ``None``.
@@ -55,7 +55,7 @@ class Plan:
     config: ConfigResult
     stiffness: StiffnessResult
     optimized: PolytopeCheck
-    unoptimized: PolytopeCheck
+    unoptimized: Optional[PolytopeCheck]
     timings: dict
     rounds: tuple = ()
     infeasibility: Optional[Infeasibility] = None
@@ -79,7 +79,7 @@ class Plan:
 
 
 def solve_task(task: TaskSpec, model: RobotModel, warm_start: Optional[np.ndarray] = None,
-               fork: Optional[bool] = None) -> Plan:
+               fork: Optional[bool] = None, unoptimized: bool = True) -> Plan:
     """Run Algorithm 1 on a parsed task: IK seeding (3.38, :mod:`.seeding`), (3.33) and
     (3.34) with feasibility restoration (:mod:`.restoration`), the check of the optimised
     state, and the unoptimised comparison state (:mod:`.unoptimized`). ``warm_start`` (a
@@ -90,6 +90,8 @@ def solve_task(task: TaskSpec, model: RobotModel, warm_start: Optional[np.ndarra
     single-threaded process allow, ``False``: here, after them). The plan is the same to the
     bit either way. ``timings["unoptimized"]`` is that computation's own time and
     ``timings["total"]`` the wall time of the solve (less than the stages' sum when forked).
+    ``unoptimized=False`` skips that state (``Plan.unoptimized`` is ``None``; a map point that
+    keeps no plan needs only the optimised verdict); the optimised plan is the same.
     """
     timings = {"ik": 0.0, "config": 0.0, "stiffness": 0.0}
     start = t0 = time.perf_counter()
@@ -100,7 +102,8 @@ def solve_task(task: TaskSpec, model: RobotModel, warm_start: Optional[np.ndarra
 
     reference = None
     try:
-        reference = beside(unoptimized_state, model, task, ik.q, fork=fork)
+        if unoptimized:
+            reference = beside(unoptimized_state, model, task, ik.q, fork=fork)
         stages = optimize_with_restoration(model, task, ik, solutions, timings)
         config, stiff = stages.config, stages.stiffness
 
@@ -108,13 +111,15 @@ def solve_task(task: TaskSpec, model: RobotModel, warm_start: Optional[np.ndarra
         optimized = check_state(model, task, State(config.q, config.tau_a, config.f_c, stiff.K_a))
         timings["check"] = time.perf_counter() - t0
 
-        unopt_state = reference.result()
+        unopt_state = None if reference is None else reference.result()
     finally:
         if reference is not None:
             reference.cancel()
-    t0 = time.perf_counter()
-    unopt = check_state(model, task, unopt_state)
-    timings["unoptimized"] = reference.seconds + time.perf_counter() - t0
+    unopt = None
+    if unopt_state is not None:
+        t0 = time.perf_counter()
+        unopt = check_state(model, task, unopt_state)
+        timings["unoptimized"] = reference.seconds + time.perf_counter() - t0
     timings["total"] = time.perf_counter() - start
     return Plan(task, model, ik, config, stiff, optimized, unopt, timings, stages.rounds, stages.infeasibility)
 

@@ -62,9 +62,13 @@ def check(task: TaskSpec, model: RobotModel, state: State, with_contact: bool = 
 def write_solution(plan: Plan, out_dir, overwrite: bool = False, formats: Iterable[str] = ("ply", "stl", "glb"),
                    report: bool = False) -> dict:
     """Write a results folder atomically (``solution.json``, ``inputs/``, meshes and, with
-    ``report``, the report); returns the ``solution.json`` record."""
+    ``report``, the report); returns the ``solution.json`` record. The plan must carry its
+    unoptimised state (``solve_task(..., unoptimized=True)``, the default)."""
     from .io.solution_file import write_plan
 
+    if plan.unoptimized is None:
+        raise ValueError("write_solution: the plan was solved with unoptimized=False; "
+                         "solution.json needs the unoptimised state")
     out_dir = Path(out_dir)
     with atomic_output_dir(out_dir, overwrite) as tmp:  # refuses an existing out_dir unless overwrite
         record = write_plan(plan, tmp, formats, final_folder=out_dir)

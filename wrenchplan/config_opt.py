@@ -51,6 +51,12 @@ CHART_STALL = Stall(window=100, rtol=2e-2, window_unready=600, window_infeasible
 FORMULATION_STALL = "formulation"
 #: COBYLA's box on the chart coordinates (in initial steps; the bound row keeps z in bounds)
 CHART_BOX = 1e3
+#: the initial steps of (3.33) from a warm start (a neighbour's plan in a map) relative to a
+#: cold start's, as the start is near the point's own optimum (not in the thesis). Measured on
+#: the 40 points of the shipped friction wall map solved one after the other (issue 9): summed
+#: solve time warm / cold 1.15 with the cold steps, 0.95 at 0.5, 0.89 at 0.25; every verdict
+#: equal to the cold solve's at each
+WARM_STEP_SCALE = 0.25
 
 
 @dataclass(frozen=True)
@@ -160,6 +166,7 @@ def solve_configuration(
     progress: Optional[Callable[[int, float, float], None]] = None,
     f_c0: Optional[np.ndarray] = None,
     stall: Union[Stall, None, str] = FORMULATION_STALL,
+    step_scale: float = 1.0,
 ) -> ConfigResult:
     """Solve (3.33) from the configuration ``q0`` (and ``f_c0``, default: the least-squares
     balance of the flexible rows of (E) with the contact's preload).
@@ -168,13 +175,14 @@ def solve_configuration(
     early once the best cost stalls (``None``: run to ``xtol_rel`` or the budget; the default
     :data:`FORMULATION_STALL`: :data:`CHART_STALL` with ``solver.coordinates: chart``, else
     :data:`CONFIG_STALL`). Initial steps: 0.5 rad per
-    joint and 0.3 per scaled ``f_c`` component (the chart's variable scales).
+    joint and 0.3 per scaled ``f_c`` component (the chart's variable scales), times
+    ``step_scale`` (:data:`WARM_STEP_SCALE` from a warm start).
     """
     problem = ConfigProblem(model, task, terms, collision_model(model, task))
     z0 = problem.pack(q0, initial_contact_force(problem, q0) if f_c0 is None else f_c0)
     z0 = polish_equalities(problem, z0)
     lo, hi = problem.bounds()
-    step = np.concatenate([np.full(model.nv, 0.5), np.full(problem.n_c, 0.3)])
+    step = step_scale * np.concatenate([np.full(model.nv, 0.5), np.full(problem.n_c, 0.3)])
     common = dict(ineq_tol=1e-9, xtol_rel=task.solver.xtol_rel, ftol_rel=task.solver.ftol_rel,
                   max_evals=task.solver.max_evals_config, progress=progress)
     on_chart = task.solver.coordinates == "chart"

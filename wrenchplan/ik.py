@@ -62,6 +62,7 @@ class IKResult:
         speed: final joint-speed norm [rad/s].
         clearance_margin: with repulsion, ``min`` of the collision model's clearance rows at
             ``q`` (>= 0: clear by the capsules with the requested clearance) [m]; else ``None``.
+        warm: the run started from the solve's warm start (a neighbour's plan in a map).
     """
 
     q: np.ndarray
@@ -70,6 +71,7 @@ class IKResult:
     iterations: int
     speed: float
     clearance_margin: Optional[float] = None
+    warm: bool = False
 
     @property
     def residual(self) -> float:

@@ -7,6 +7,7 @@ later ones as new starts (:mod:`wrenchplan.restoration`).
 from __future__ import annotations
 
 import logging
+from dataclasses import replace
 from typing import Iterator, Optional
 
 import numpy as np
@@ -67,7 +68,7 @@ def ik_solutions(model: RobotModel, task: TaskSpec, warm_start: Optional[np.ndar
             best = res
         if res.success:
             found = True
-            yield res
+            yield replace(res, warm=warm_start is not None and k == 0)
     if found:
         return
     worst = max(best.errors, key=best.errors.get)

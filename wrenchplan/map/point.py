@@ -120,19 +120,21 @@ def solve_point(job: dict) -> dict:
         task = task_from_mapping(job["mapping"], Path(job["task_path"]))
         model = cached_model(task.robot_file)
         warm = job.get("warm_start")
+        keep = bool(job.get("plans_dir"))  # the unoptimised state only goes into a kept plan
         plan = None
         if warm is not None:
             import numpy as np
 
             try:
-                plan = solve_task(task, model, warm_start=np.asarray(warm, dtype=float), fork=False)
+                plan = solve_task(task, model, warm_start=np.asarray(warm, dtype=float), fork=False,
+                                  unoptimized=keep)
                 out["warm"] = "warm"
             except UnreachableError:
                 raise
             except Exception:  # a failed warm start falls back to the cold solve below
                 plan = None
         if plan is None or not plan.verdict.accepted:
-            cold = solve_task(task, model, fork=False)  # the map's workers use the cores already
+            cold = solve_task(task, model, fork=False, unoptimized=keep)  # the workers use the cores
             if plan is None or _better(cold, plan):
                 plan, out["warm"] = cold, ("cold" if plan is None and warm is None else "cold-fallback")
         out.update(plan_record(plan))
