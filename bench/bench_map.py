@@ -9,7 +9,11 @@ Modes, each on a fresh map folder, same grid:
 * ``local2-warm``: 2 workers, each point warm-started from its grid neighbour's ``q*``
   (ratio warm / cold; the verdicts of the warm map must equal the cold map's);
 * ``dask2-cold``: a dask.distributed LocalCluster (2 worker processes, 1 thread each),
-  through the same code path (cluster start-up not timed).
+  through the same code path (cluster start-up not timed);
+* ``interleaved``: warm against cold without a pool's scheduling noise: in this process,
+  point after point in grid order, the cold solve and the warm one (from the warm series'
+  own parent record) alternately first, each through ``solve_point``; summed time and the
+  evaluation counts (deterministic: the work itself) of both series.
 
 The per-point overhead of each engine is measured apart with trivial points (a job whose
 task does not parse returns at once): wall time x workers / points, once the workers are
@@ -45,7 +49,7 @@ from wrenchplan.map.run import prepare_map, run_map  # noqa: E402
 from _common import RESULTS, ROOT, provenance, publish  # noqa: E402
 
 TASK = ROOT / "examples" / "maps" / "friction_wall.yaml"
-MODES = ("local1-cold", "local2-cold", "local2-warm", "dask2-cold")
+MODES = ("local1-cold", "local2-cold", "local2-warm", "dask2-cold", "interleaved")
 
 
 def grid_args(a) -> list:
@@ -75,6 +79,37 @@ def run_mode(mode: str, grid: list, folder: Path) -> dict:
             "min_slack": [None if not np.isfinite(x) else float(x) for x in ds["min_slack"].values.ravel()],
             "warm_used": {k: int(v) for k, v in zip(*np.unique(ds["warm"].values.ravel(), return_counts=True))},
             "map_file": str(out.map_file)}
+
+
+def interleaved(grid: list) -> dict:
+    """Cold and warm solves of every point alternately first, in one process (see the module text)."""
+    from wrenchplan.io.schema import load_mapping
+    from wrenchplan.map.grid import apply_overrides, build_grid
+    from wrenchplan.map.point import solve_point, warm_start_of
+
+    mapping = load_mapping(TASK)
+    g = build_grid(mapping, grid, TASK)
+    series = {"cold": {}, "warm": {}}
+    for i in g.points():
+        parent = g.parent(i)
+        order = ("cold", "warm") if i % 2 == 0 else ("warm", "cold")
+        for name in order:
+            ws = None if name == "cold" or parent is None else warm_start_of(series["warm"].get(parent))
+            series[name][i] = solve_point({"index": i, "task_path": str(TASK), "warm_start": ws, "plans_dir": None,
+                                           "mapping": apply_overrides(mapping, g.overrides(i))})
+    out = {"points": g.size}
+    for name, recs in series.items():
+        ev = [r.get("evaluations", {}) for r in recs.values()]
+        out[name] = {"time_sum_s": sum(r["wall_time"] for r in recs.values()),
+                     "config_evaluations": sum(e.get("config", 0) for e in ev),
+                     "stiffness_evaluations": sum(e.get("stiffness", 0) for e in ev),
+                     "ik_steps": sum(e.get("ik_steps", 0) for e in ev),
+                     "status": [recs[i]["status"] for i in g.points()],
+                     "min_slack": [recs[i].get("min_slack") for i in g.points()],
+                     "warm_used": sorted({r["warm"] for r in recs.values()})}
+    ratios = [series["warm"][i]["wall_time"] / series["cold"][i]["wall_time"] for i in g.points()]
+    out["per_point_ratio_median"] = statistics.median(ratios)
+    return out
 
 
 def engine_overhead(engine, n: int) -> float:
@@ -126,10 +161,13 @@ def main(argv=None) -> int:
         a.out.write_text(json.dumps(result, indent=2) + "\n")
         for mode in a.modes.split(","):
             print(f"{mode} ...", file=sys.stderr, flush=True)
-            result["modes"][mode] = run_mode(mode, grid, Path(tmp))
+            if mode == "interleaved":
+                result["interleaved"] = interleaved(grid)
+            else:
+                result["modes"][mode] = run_mode(mode, grid, Path(tmp))
             result["load_average_now"] = os.getloadavg()
             a.out.write_text(json.dumps(result, indent=2) + "\n")
-            print(f"{mode}: {result['modes'][mode]['wall_s']:.1f} s", file=sys.stderr, flush=True)
+            print(f"{mode} done", file=sys.stderr, flush=True)
     result["load_average_end"] = os.getloadavg()
     result.update(summarize(result))
     a.out.write_text(json.dumps(result, indent=2) + "\n")
@@ -149,6 +187,13 @@ def summarize(r: dict) -> dict:
         out["warm_over_cold_worker_time"] = m["local2-warm"]["worker_time_sum_s"] / m["local2-cold"]["worker_time_sum_s"]
         same = [a == b for a, b in zip(m["local2-warm"]["status"], m["local2-cold"]["status"])]
         out["warm_verdicts_equal_cold"] = f"{sum(same)}/{len(same)}"
+    if "interleaved" in r:
+        c, w = r["interleaved"]["cold"], r["interleaved"]["warm"]
+        out["interleaved_warm_over_cold_time"] = w["time_sum_s"] / c["time_sum_s"]
+        out["interleaved_warm_over_cold_config_evaluations"] = w["config_evaluations"] / c["config_evaluations"]
+        out["interleaved_warm_over_cold_stiffness_evaluations"] = w["stiffness_evaluations"] / c["stiffness_evaluations"]
+        same = [a == b for a, b in zip(w["status"], c["status"])]
+        out["interleaved_warm_verdicts_equal_cold"] = f"{sum(same)}/{len(same)}"
     solves = [v["solve_time_median_s"] for v in m.values() if v.get("solve_time_median_s")]
     if solves and "overhead" in r:
         s = statistics.median(solves)
@@ -191,6 +236,15 @@ def markdown(r: dict) -> str:
     if "warm_over_cold_wall" in r:
         lines.append(f"- Warm / cold starts: wall {r['warm_over_cold_wall']:.2f}, summed worker time "
                      f"{r['warm_over_cold_worker_time']:.2f}; warm verdicts equal cold: {r['warm_verdicts_equal_cold']}.")
+    if "interleaved_warm_over_cold_time" in r:
+        iv = r["interleaved"]
+        lines.append(f"- Warm / cold interleaved in one process (each point's two solves alternately first): summed "
+                     f"time **{r['interleaved_warm_over_cold_time']:.2f}** ({iv['warm']['time_sum_s']:.1f} / "
+                     f"{iv['cold']['time_sum_s']:.1f} s; per-point median {iv['per_point_ratio_median']:.2f}), (3.33) "
+                     f"evaluations {r['interleaved_warm_over_cold_config_evaluations']:.2f} "
+                     f"({iv['warm']['config_evaluations']} / {iv['cold']['config_evaluations']}), (3.34) evaluations "
+                     f"{r['interleaved_warm_over_cold_stiffness_evaluations']:.2f}; verdicts equal: "
+                     f"{r['interleaved_warm_verdicts_equal_cold']}.")
     if o:
         lines.append(f"- Engine overhead per point ({o['trivial_points']} trivial points, 2 workers): local pool "
                      f"{1e3 * o['local_s_per_point']:.2f} ms, Dask {1e3 * o['dask_s_per_point']:.2f} ms"

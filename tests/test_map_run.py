@@ -9,6 +9,7 @@ the tool (unreachable), so the four points cover three statuses with two full so
 from __future__ import annotations
 
 import json
+import shutil
 
 import numpy as np
 import pytest
@@ -22,6 +23,7 @@ from wrenchplan.map.grid import apply_overrides
 from wrenchplan.map.point import CRASH_AT_ENV, CRASH_ENV
 from wrenchplan.map.run import prepare_map, run_map
 
+import conftest
 from conftest import TINY_TASK
 
 GRID = ["wrench_set.scale=1:9:8", "task.position.x=0.2:0.7:0.5"]
@@ -148,3 +150,47 @@ def test_report_section_of_a_map_folder(local_map):
     assert counts["feasible"] == "1" and counts["infeasible"] == "1" and counts["unreachable"] == "2"
     assert any(isinstance(b, Figure) and b.png[:4] == b"\x89PNG" for b in blocks)
     assert Document("t", blocks).figures
+
+
+def _own_tiny(tmp_path):
+    """The tiny task with its own copy of the robot (spec and URDF), to edit."""
+    root = conftest.ROOT
+    (tmp_path / "robots").mkdir()
+    for name in ("tiny.yaml", "tiny.urdf"):
+        shutil.copy(root / "robots" / name, tmp_path / "robots" / name)
+    (tmp_path / "tasks" / "t").mkdir(parents=True)
+    task = tmp_path / "tasks" / "t" / "tiny_task.yaml"
+    shutil.copy(TINY_TASK, task)
+    return task, tmp_path / "robots" / "tiny.urdf"
+
+
+def test_resume_refuses_a_changed_urdf_under_the_same_spec(tmp_path):
+    task, urdf = _own_tiny(tmp_path)
+    args = [str(task), "--vary", "task.position.x=0.2:0.3:0.1", "--out", str(tmp_path / "m"), "--workers", "1", "-q"]
+    assert CliRunner().invoke(map_cmd, args).exit_code == 0
+    urdf.write_text(urdf.read_text().replace('effort="100"', 'effort="90"', 1))
+    res = CliRunner().invoke(map_cmd, args)
+    assert res.exit_code == 2 and "different robot model (URDF)" in res.output, res.output
+
+
+def test_a_workers_cached_model_follows_the_urdf(tmp_path, monkeypatch):
+    import wrenchplan.map.point as point
+    from wrenchplan.errors import InputError
+    from wrenchplan.io.robot_file import read_robot_spec
+    from wrenchplan.model import RobotModel
+    from wrenchplan.map.store import model_sha256
+
+    monkeypatch.setattr(point, "_MODELS", {})
+    task, urdf = _own_tiny(tmp_path)
+    spec = urdf.with_name("tiny.yaml")
+    before = point.cached_model(spec)
+    old = model_sha256(before)
+    urdf.write_text(urdf.read_text().replace('effort="100"', 'effort="90"', 1))  # the spec file is unchanged
+    new = model_sha256(RobotModel(read_robot_spec(spec)))
+    assert new != old
+    assert point.cached_model(spec, old) is before  # the map that began before the edit
+    after = point.cached_model(spec, new)  # a later map on the same (Dask) worker
+    assert after is not before and after.tau_max.min() == pytest.approx(90.0)
+    monkeypatch.setattr(point, "_MODELS", {})  # a fresh worker joining the first map
+    with pytest.raises(InputError, match="changed since the map started"):
+        point.cached_model(spec, old)

@@ -43,17 +43,27 @@ def init_worker() -> None:
     logging.getLogger("wrenchplan").setLevel(logging.WARNING)
 
 
-def cached_model(robot_file: Path):
-    """The :class:`~wrenchplan.model.RobotModel` of a robot spec, built once per process."""
+def cached_model(robot_file: Path, digest: Optional[str] = None):
+    """The :class:`~wrenchplan.model.RobotModel` of a robot spec, built once per process
+    (a Dask worker outlives a map). Rebuilt when the spec file's mtime changes or, given the
+    map's ``digest`` (:func:`~wrenchplan.map.store.model_sha256`), when the cached model's
+    differs (a URDF edited under an unchanged spec); a rebuilt model that still differs
+    means the robot's files changed since the map started: :class:`InputError`."""
+    from ..errors import InputError
     from ..io.robot_file import read_robot_spec
     from ..model import RobotModel
+    from .store import model_sha256
 
     key = str(Path(robot_file).resolve())
     stamp = os.stat(key).st_mtime_ns
     hit = _MODELS.get(key)
-    if hit is None or hit[0] != stamp:
-        _MODELS[key] = (stamp, RobotModel(read_robot_spec(Path(key))))
-    return _MODELS[key][1]
+    if hit is None or hit[0] != stamp or (digest is not None and hit[2] != digest):
+        model = RobotModel(read_robot_spec(Path(key)))
+        hit = _MODELS[key] = (stamp, model, model_sha256(model))
+    if digest is not None and hit[2] != digest:
+        raise InputError("the robot model (its URDF or collision pairs) changed since the map started; "
+                         "rerun with --overwrite", key)
+    return hit[1]
 
 
 def _floats(values) -> list:
@@ -62,7 +72,7 @@ def _floats(values) -> list:
 
 def plan_record(plan) -> dict:
     """The per-point result of a solved Plan: verdict, slack, binding constraint, ``q*``,
-    ``diag K_a*``, ``f_c*``, contact point. Units: slack in ``binding.unit`` (N or N m),
+    ``diag K_a*``, ``f_c*``, contact point, the solve's time and evaluation counts. Units: slack in ``binding.unit`` (N or N m),
     ``q`` [m or rad], ``K_a`` [N/m or N m/rad], ``f_c`` [N (, N m)], point [m]."""
     import numpy as np
 
@@ -81,6 +91,7 @@ def plan_record(plan) -> dict:
         "f_c": _floats(plan.config.f_c),
         "contact_point": _floats(plan.optimized.analysis.contact_point),
         "solve_time": float(plan.timings["total"]),
+        "evaluations": {str(k): int(n) for k, n in plan.evaluations.items()},
     }
 
 
@@ -102,7 +113,7 @@ def _crash_hook(index: int) -> None:
 
 
 def solve_point(job: dict) -> dict:
-    """Solve one point: ``job`` = ``{index, task_path, mapping, warm_start, plans_dir}``.
+    """Solve one point: ``job`` = ``{index, task_path, mapping, warm_start, plans_dir[, model_sha256]}``.
 
     With a warm start (a neighbour's ``q*``) the solve starts there; if that plan is not
     accepted, a cold solve is run too and the better plan is kept (so a warm start never
@@ -118,7 +129,7 @@ def solve_point(job: dict) -> dict:
     out = {"index": int(job["index"]), "pid": os.getpid(), "warm": "cold", "message": ""}
     try:
         task = task_from_mapping(job["mapping"], Path(job["task_path"]))
-        model = cached_model(task.robot_file)
+        model = cached_model(task.robot_file, job.get("model_sha256"))
         warm = job.get("warm_start")
         keep = bool(job.get("plans_dir"))  # the unoptimised state only goes into a kept plan
         plan = None

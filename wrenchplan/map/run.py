@@ -18,7 +18,7 @@ from .dataset import build_dataset, write_netcdf
 from .engines import make_engine, run_points
 from .grid import DEFAULT_MAX_POINTS, Grid, apply_overrides, build_grid
 from .point import warm_start_of
-from .store import MapStore, manifest
+from .store import MapStore, manifest, model_sha256
 
 
 @dataclass(frozen=True)
@@ -74,7 +74,7 @@ def prepare_map(task_path, varies: Sequence[str], out, overwrite: bool = False, 
     model = RobotModel(read_robot_spec(task.robot_file))
     task_text = task_path.read_text(encoding="utf-8")
     robot_text = Path(task.robot_file).read_text(encoding="utf-8")
-    meta = manifest(task_path, task_text, task.robot_file, robot_text, grid, warm_start)
+    meta = manifest(task_path, task_text, task.robot_file, robot_text, model_sha256(model), grid, warm_start)
     store = MapStore.open(Path(out), meta, overwrite)
     attrs = {"title": f"wrenchplan feasibility map of {task.name}", "task_file": str(task_path),
              "task_text": task_text, "robot_file": str(task.robot_file), "robot_text": robot_text,
@@ -123,7 +123,7 @@ def run_map(job: MapJob, workers: Optional[int] = None, scheduler: Optional[str]
     def make_job(i: int) -> dict:
         warm = warm_start_of(records.get(grid.parent(i))) if job.warm_start else None
         return {"index": i, "task_path": str(job.task_path), "mapping": apply_overrides(job.mapping, grid.overrides(i)),
-                "warm_start": warm, "plans_dir": plans}
+                "warm_start": warm, "plans_dir": plans, "model_sha256": job.meta["model_sha256"]}
 
     def on_result(rec: dict) -> None:
         rec = dict(rec, run=run_id, point=grid.overrides(int(rec["index"])))

@@ -2,7 +2,8 @@
 
 Layout of ``--out DIR``::
 
-    DIR/grid.json          what the map is of (task text hash, robot, axes): resume guard
+    DIR/grid.json          what the map is of (hashes of the task text, the robot spec and the
+                           URDF the model is built from; the axes): resume guard
     DIR/points/<i>.json    the result of grid point i (flat C-order index), written
                            atomically as soon as it completes
     DIR/plans/<i>/         a full results folder per point (``--keep-plans``)
@@ -32,16 +33,30 @@ def sha256(text: str) -> str:
     return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
 
-def manifest(task_file: Path, task_text: str, robot_file: Path, robot_text: str, grid, warm: bool) -> dict:
-    """What identifies a map: the task (by content), the robot spec and the grid axes."""
+def model_sha256(model) -> str:
+    """The hash of what a :class:`~wrenchplan.model.RobotModel` is built from beyond its spec
+    file: the URDF text (composed by wrenchplan or read from the file it names, e.g. an
+    example-robot-data or mounted robot's) and the link pairs left out of the collision check."""
+    pairs = sorted(tuple(p) for p in model.spec.disabled_pairs)
+    return sha256(model.urdf_text + "\n" + json.dumps(pairs))
+
+
+#: the manifest keys a resumed map must share with the folder's, and their names in messages
+_IDENTITY = {"format": "format", "task_sha256": "task file", "robot_sha256": "robot spec",
+             "model_sha256": "robot model (URDF)", "grid": "grid", "warm_start": "warm-start setting"}
+
+
+def manifest(task_file: Path, task_text: str, robot_file: Path, robot_text: str, model_digest: str, grid,
+             warm: bool) -> dict:
+    """What identifies a map: the task (by content), the robot spec and its model (by content,
+    :func:`model_sha256`) and the grid axes."""
     return {"format": FORMAT, "task_file": str(task_file), "task_sha256": sha256(task_text),
-            "robot_file": str(robot_file), "robot_sha256": sha256(robot_text), "grid": grid.to_dict(),
-            "warm_start": bool(warm)}
+            "robot_file": str(robot_file), "robot_sha256": sha256(robot_text), "model_sha256": model_digest,
+            "grid": grid.to_dict(), "warm_start": bool(warm)}
 
 
 def _same(a: dict, b: dict) -> list:
-    keys = ("format", "task_sha256", "robot_sha256", "grid", "warm_start")
-    return [k for k in keys if a.get(k) != b.get(k)]
+    return [name for k, name in _IDENTITY.items() if a.get(k) != b.get(k)]
 
 
 class MapStore:
