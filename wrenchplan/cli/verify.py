@@ -12,6 +12,7 @@ import numpy as np
 from ..io.atomic import check_writable
 from ..io.results import dumps
 from ..errors import InputError
+from ..slack_groups import split_key
 from .options import json_option, library_errors, out_option, overwrite_option, verbosity_options
 
 log = logging.getLogger("wrenchplan")
@@ -30,7 +31,8 @@ def _num(value, unit: str = "") -> str:
 
 def _groups(by_group: dict) -> str:
     """``"torque [N m]": 1.5`` -> ``torque 1.500 N m``."""
-    return ", ".join(f"{k.split(' [')[0]} {v:.3f} {k.split(' [')[1].rstrip(']')}" for k, v in (by_group or {}).items())
+    return ", ".join(f"{label} {v:.3f} {unit}".rstrip() for (label, unit), v in
+                     ((split_key(k), v) for k, v in (by_group or {}).items()))
 
 
 def _table(summary: dict) -> str:

@@ -8,11 +8,11 @@ the banner, ``solution.json``, ``verify.json`` and the CLI exit code agree.
 
 from __future__ import annotations
 
-import re
 from typing import List, Mapping, Optional, Sequence
 
 import numpy as np
 
+from ..slack_groups import min_over_rows, split_key
 from . import Banner, Table
 
 HEADLINES = {
@@ -68,21 +68,8 @@ def _vec_text(value, unit: str, per_row: Optional[Sequence[str]] = None) -> str:
 
 def grouped_min(rows, unit_of: Mapping) -> List[tuple]:
     """``[(label, min slack, unit)]`` over ``rows`` (``{constraint name: slack}`` each), per
-    constraint kind and unit: ``torque``, ``contact`` (``contact force`` / ``contact
-    moment`` when a 6-row contact mixes N and N m)."""
-    best: dict = {}
-    for row in rows:
-        for name, s in (row or {}).items():
-            if s is None or name not in unit_of:
-                continue
-            key = ("torque" if name.startswith("tau[") else "contact", unit_of[name])
-            best[key] = min(best.get(key, np.inf), float(s))
-    mixed = {k for k, _ in best if sum(1 for kk, _ in best if kk == k) > 1}
-    out = []
-    for (kind, unit), value in sorted(best.items()):
-        label = kind if kind not in mixed else f"{kind} {'moment' if unit == 'N m' else 'force'}"
-        out.append((label, value, unit))
-    return out
+    constraint group (:func:`~wrenchplan.slack_groups.min_over_rows`)."""
+    return min_over_rows(rows, unit_of)
 
 
 def groups_text(groups) -> str:
@@ -92,11 +79,7 @@ def groups_text(groups) -> str:
 
 def parse_groups(by_group: Mapping) -> List[tuple]:
     """``{"torque [N m]": x, ...}`` (verify's ``min_slack_by_group``) as ``[(label, x, unit)]``."""
-    out = []
-    for key, value in by_group.items():
-        m = re.match(r"^(.*?)\s*\[(.*)\]$", str(key))
-        out.append((m.group(1), value, m.group(2)) if m else (str(key), value, ""))
-    return out
+    return [(label, value, unit) for (label, unit), value in ((split_key(k), v) for k, v in by_group.items())]
 
 
 def nonlinear_by_kind(part: Mapping, record: Optional[Mapping], unit_of: Mapping) -> List[tuple]:

@@ -11,30 +11,21 @@ from typing import Dict
 import numpy as np
 from matplotlib.figure import Figure
 
+from ..slack_groups import group_columns
 from .configuration_section import flex_unit
 
 AXES = ("x", "y", "z", "mx", "my", "mz")
 KIND_LABEL = {"torque": "joint torque slack", "contact": "support slack"}
 
 
-def _groups(nl) -> list:
-    """``(kind, unit, columns)`` per constraint kind and unit (e.g. grip forces [N] and moments [N m])."""
-    out = []
-    for kind in dict.fromkeys(nl.kinds):
-        for unit in dict.fromkeys(u for k, u in zip(nl.kinds, nl.units) if k == kind):
-            cols = [j for j, (k, u) in enumerate(zip(nl.kinds, nl.units)) if k == kind and u == unit]
-            out.append((kind, unit, cols))
-    return out
-
-
 def nonlinear_figure(result) -> Figure:
     """Min slack per point and constraint kind: linear prediction, nonlinear least-effort,
     nonlinear controller ``tau'`` (same points and margins, no wrench ball)."""
     nl, plan = result.nonlinear, result.plan
-    pts, groups = nl.points, _groups(nl)
+    pts, groups = nl.points, group_columns(nl.kinds, nl.units)
     fig = Figure(figsize=(6.5, 2.2 + 1.8 * len(groups)))
     x = np.arange(len(pts))
-    for g, (kind, unit, cols) in enumerate(groups):
+    for g, (kind, _, unit, cols) in enumerate(groups):
         ax = fig.add_subplot(len(groups), 1, g + 1)
         lin = [float(p.linear_slacks[cols].min()) for p in pts]
         least = [float(p.slacks[cols].min()) for p in pts]

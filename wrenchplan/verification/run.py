@@ -35,7 +35,8 @@ from .contact_model import ContactParams, SimulationUnsupported, SpringContact, 
 from .controller import ControllerGains, build_controller
 from .dynamics import SimulationRun
 from .plan import STATES, VerifyPlan
-from .static_check import NonlinearCheck, check_nonlinear, slack_groups
+from ..slack_groups import min_by_group
+from .static_check import NonlinearCheck, check_nonlinear
 from .summary import SimulationSummary, summarize_run
 from .trajectory import WrenchTrajectory, drilling_ramp, vertex_tour
 
@@ -182,7 +183,7 @@ class VerifyResult:
     def linear_check_groups(self) -> dict:
         """Smallest slack of the solve's linear check (wrench ball and margins) per group."""
         c = self.plan.analysis.check
-        return slack_groups(c.slacks, c.kinds, c.units)
+        return min_by_group(c.slacks, c.kinds, c.units)
 
     @property
     def reasons(self) -> tuple:

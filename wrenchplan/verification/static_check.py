@@ -25,6 +25,7 @@ import numpy as np
 
 from ..feasibility import check_response
 from ..response import TorqueBox, VertexResponse
+from ..slack_groups import min_by_group
 from ..task_spec import Margins
 from .controller import feedback_map
 from .nonlinear_static import Equilibrium, solve_with_continuation
@@ -124,8 +125,8 @@ class NonlinearCheck:
         return {k: float(S[:, c].min()) for k, c in cols.items()}
 
     def by_group(self, attr: str = "slacks") -> dict:
-        """Smallest slack per constraint group, labelled with its unit (:func:`slack_groups`)."""
-        return slack_groups(np.array([getattr(p, attr) for p in self.points]), self.kinds, self.units)
+        """Smallest slack per constraint group, labelled with its unit (:func:`~wrenchplan.slack_groups.min_by_group`)."""
+        return min_by_group(np.array([getattr(p, attr) for p in self.points]), self.kinds, self.units)
 
     def record(self) -> dict:
         """The summary joined to the verdict (:meth:`wrenchplan.verdict.Verdict.with_verification`)."""
@@ -140,20 +141,6 @@ class NonlinearCheck:
             "linear_prediction_min_slack_by_group": self.by_group("linear_slacks"),
             "linear_prediction": LINEAR_PREDICTION, "points": len(self.points), "failures": self.failures(),
         }
-
-
-def slack_groups(S: np.ndarray, kinds, units) -> dict:
-    """Smallest slack of ``S`` ``(N, m)`` per constraint group, keyed with the unit:
-    ``"torque [N m]"``, ``"contact [N]"``; a kind with force and moment rows (a 6-row grip)
-    splits into ``"contact force [N]"`` and ``"contact moment [N m]"``."""
-    out = {}
-    for kind in dict.fromkeys(kinds):
-        kind_units = list(dict.fromkeys(u for k, u in zip(kinds, units) if k == kind))
-        for unit in kind_units:
-            cols = [j for j, (k, u) in enumerate(zip(kinds, units)) if k == kind and u == unit]
-            part = "" if len(kind_units) == 1 else (" moment" if unit == "N m" else " force")
-            out[f"{kind}{part} [{unit}]"] = float(np.asarray(S)[:, cols].min())
-    return out
 
 
 def _slacks(plan, f_e, tau_a, f_c):
