@@ -470,8 +470,8 @@ def test_torque_polytope_matches_direct_torque_limits(seed, limit):
 
 def test_nearly_degenerate_6d_hull_gets_its_volume():
     """The 6D W_e of tasks/extra/impossible_wrist.yaml (209 vertices): qhull's default stops on
-    a topology error there (the volume was reported as 0); the retry with Q12 must give the
-    volume of an independent triangulation (Delaunay, joggled: sum of |det| / 6!)."""
+    a topology error there (the volume was reported as 0); with Q12 (5D+) the volume must be
+    that of an independent triangulation (Delaunay, joggled: sum of |det| / 6!)."""
     from math import factorial
     from pathlib import Path
 
@@ -479,7 +479,7 @@ def test_nearly_degenerate_6d_hull_gets_its_volume():
 
     V = np.load(Path(__file__).parent / "data" / "qhull_topology_6d.npy")
     with pytest.raises(QhullError):
-        ConvexHull(V)  # the case the retry is for (else this test checks nothing)
+        ConvexHull(V)  # the case Q12 is for (else this test checks nothing)
     poly = polytope_from_vertices(V, "W_e")
     tri = Delaunay(V, qhull_options="QJ")
     simplices = V[tri.simplices]

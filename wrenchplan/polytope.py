@@ -144,14 +144,20 @@ def polytope_from_halfspaces(A: np.ndarray, b: np.ndarray, name: str = "", hints
 def convex_hull(V: np.ndarray) -> ConvexHull:
     """qhull's hull of ``V`` ``(N, d)``; raises QhullError when ``V`` is flat. In 5D+ qhull's
     default can stop on a "wide dupridge" topology error for nearly degenerate vertex sets (the
-    6D W_e of tasks/extra/impossible_wrist.yaml: its volume was reported as 0); then once more
-    with ``Q12``, qhull's remedy for exactly that."""
+    6D W_e of tasks/extra/impossible_wrist.yaml: its volume was reported as 0), so there it runs
+    with ``Qx Q12`` (``Q12``: qhull's remedy for exactly that; the same facets where the default
+    succeeds, and no failed first attempt: 0.10 s of that task's 0.3 s of hulls a state); in
+    lower dimensions a topology error is retried with those options."""
+    V = np.asarray(V, dtype=float)
+    wide = "Qx Q12"
+    if V.ndim == 2 and V.shape[1] >= 5:
+        return ConvexHull(V, qhull_options=wide)
     try:
         return ConvexHull(V)
     except QhullError as exc:
         if "topology error" not in str(exc):
             raise
-        return ConvexHull(V, qhull_options="Qx Q12")
+        return ConvexHull(V, qhull_options=wide)
 
 
 def polytope_from_vertices(V: np.ndarray, name: str = "") -> Polytope:
