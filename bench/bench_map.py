@@ -13,7 +13,8 @@ Modes, each on a fresh map folder, same grid:
 * ``interleaved``: warm against cold without a pool's scheduling noise: in this process,
   point after point in grid order, the cold solve and the warm one (from the warm series'
   own parent record) alternately first, each through ``solve_point``; summed time and the
-  evaluation counts (deterministic: the work itself) of both series.
+  evaluation counts (deterministic: the work itself, a warm point's cold fallback included)
+  of both series.
 
 The per-point overhead of each engine is measured apart with trivial points (a job whose
 task does not parse returns at once): wall time x workers / points, once the workers are
@@ -99,7 +100,7 @@ def interleaved(grid: list) -> dict:
                                            "mapping": apply_overrides(mapping, g.overrides(i))})
     out = {"points": g.size}
     for name, recs in series.items():
-        ev = [r.get("evaluations", {}) for r in recs.values()]
+        ev = [r.get("evaluations_spent", {}) for r in recs.values()]  # a cold fallback's included
         out[name] = {"time_sum_s": sum(r["wall_time"] for r in recs.values()),
                      "config_evaluations": sum(e.get("config", 0) for e in ev),
                      "stiffness_evaluations": sum(e.get("stiffness", 0) for e in ev),

@@ -9,6 +9,7 @@ the tool (unreachable), so the four points cover three statuses with two full so
 from __future__ import annotations
 
 import json
+import logging
 import shutil
 
 import numpy as np
@@ -16,6 +17,7 @@ import pytest
 from click.testing import CliRunner
 
 from wrenchplan.cli.map import map_cmd
+from wrenchplan.errors import InputError
 from wrenchplan.io.schema import load_mapping
 from wrenchplan.io.task_file import task_from_mapping
 from wrenchplan.map.dataset import CODES, NOT_COMPUTED, open_map
@@ -175,7 +177,6 @@ def test_resume_refuses_a_changed_urdf_under_the_same_spec(tmp_path):
 
 def test_a_workers_cached_model_follows_the_urdf(tmp_path, monkeypatch):
     import wrenchplan.map.point as point
-    from wrenchplan.errors import InputError
     from wrenchplan.io.robot_file import read_robot_spec
     from wrenchplan.model import RobotModel
     from wrenchplan.map.store import model_sha256
@@ -192,5 +193,36 @@ def test_a_workers_cached_model_follows_the_urdf(tmp_path, monkeypatch):
     after = point.cached_model(spec, new)  # a later map on the same (Dask) worker
     assert after is not before and after.tau_max.min() == pytest.approx(90.0)
     monkeypatch.setattr(point, "_MODELS", {})  # a fresh worker joining the first map
-    with pytest.raises(InputError, match="changed since the map started"):
+    with pytest.raises(point.ModelMismatch, match="not the one the map started with"):
         point.cached_model(spec, old)
+
+
+def test_a_urdf_edited_after_the_map_started_stops_it_and_keeps_nothing_wrong(tmp_path):
+    task, urdf = _own_tiny(tmp_path)
+    job = prepare_map(task, ["task.position.x=0.2:0.3:0.1"], tmp_path / "m")
+    text = urdf.read_text()
+    urdf.write_text(text.replace('effort="100"', 'effort="90"', 1))
+    with pytest.raises(InputError, match="map stopped.*not the one the map started with"):
+        run_map(job, workers=1)
+    assert not list((tmp_path / "m" / "points").glob("*.json"))  # no point recorded as an error
+    urdf.write_text(text)  # the files restored: the same command resumes and completes
+    out = run_map(prepare_map(task, ["task.position.x=0.2:0.3:0.1"], tmp_path / "m"), workers=1)
+    assert out.done == 2 and out.counts["error"] == 0
+
+
+def test_a_map_folder_of_an_earlier_version_resumes_with_a_warning(tmp_path, caplog, monkeypatch):
+    task, _ = _own_tiny(tmp_path)
+    grid = ["task.position.x=0.2:0.3:0.1"]
+    prepare_map(task, grid, tmp_path / "m")
+    man = tmp_path / "m" / "grid.json"
+    meta = json.loads(man.read_text())
+    del meta["model_sha256"]  # as wrenchplan wrote it before the URDF hash
+    man.write_text(json.dumps(meta))
+    monkeypatch.setattr(logging.getLogger("wrenchplan"), "propagate", True)  # an earlier CLI test may have cut it
+    with caplog.at_level("WARNING", logger="wrenchplan"):
+        prepare_map(task, grid, tmp_path / "m")
+    assert "earlier wrenchplan" in caplog.text
+    meta["robot_sha256"] = "0" * 64  # what it does record is still compared
+    man.write_text(json.dumps(meta))
+    with pytest.raises(InputError, match="different robot spec"):
+        prepare_map(task, grid, tmp_path / "m")

@@ -28,8 +28,9 @@ def test_groups_by_hand():
 def test_named_rows_give_the_same_minima():
     rows = [dict(zip(NAMES, r)) for r in S] + [{"tau[j1]": None, "unknown": -9.0}]
     got = min_over_rows(rows, dict(zip(NAMES, UNITS)))
-    assert got == sorted(got, key=lambda g: (g[0].split()[0], g[2]))
-    assert {group_key(label, unit): v for label, v, unit in got} == min_by_group(S, KINDS, UNITS)
+    expected = min_by_group(S, KINDS, UNITS)
+    assert [group_key(label, unit) for label, _, unit in got] == list(expected)  # the same order
+    assert {group_key(label, unit): v for label, v, unit in got} == expected
 
 
 def test_keys_round_trip():

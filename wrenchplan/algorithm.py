@@ -79,11 +79,14 @@ class Plan:
 
 
 def solve_task(task: TaskSpec, model: RobotModel, warm_start: Optional[np.ndarray] = None,
-               fork: Optional[bool] = None, unoptimized: bool = True) -> Plan:
+               fork: Optional[bool] = None, unoptimized: bool = True, warm_step: float = 1.0) -> Plan:
     """Run Algorithm 1 on a parsed task: IK seeding (3.38, :mod:`.seeding`), (3.33) and
     (3.34) with feasibility restoration (:mod:`.restoration`), the check of the optimised
     state, and the unoptimised comparison state (:mod:`.unoptimized`). ``warm_start`` (a
-    configuration, e.g. a neighbouring plan's ``q*``) is tried as the first IK seed.
+    configuration, e.g. a neighbouring plan's ``q*``) is tried as the first IK seed; when that
+    run converges, round 0's (3.33) takes ``warm_step`` times the cold initial steps (a map's
+    neighbour is near the point's own optimum: :data:`~wrenchplan.config_opt.WARM_STEP_SCALE`;
+    1, the default, for any other start).
 
     The unoptimised state depends on the IK result only, so it is computed in a forked
     child beside (3.33)/(3.34) (:mod:`.beside`; ``fork=None``: when a spare CPU and a
@@ -104,7 +107,7 @@ def solve_task(task: TaskSpec, model: RobotModel, warm_start: Optional[np.ndarra
     try:
         if unoptimized:
             reference = beside(unoptimized_state, model, task, ik.q, fork=fork)
-        stages = optimize_with_restoration(model, task, ik, solutions, timings)
+        stages = optimize_with_restoration(model, task, ik, solutions, timings, warm_step)
         config, stiff = stages.config, stages.stiffness
 
         t0 = time.perf_counter()

@@ -66,9 +66,6 @@ def write_solution(plan: Plan, out_dir, overwrite: bool = False, formats: Iterab
     unoptimised state (``solve_task(..., unoptimized=True)``, the default)."""
     from .io.solution_file import write_plan
 
-    if plan.unoptimized is None:
-        raise ValueError("write_solution: the plan was solved with unoptimized=False; "
-                         "solution.json needs the unoptimised state")
     out_dir = Path(out_dir)
     with atomic_output_dir(out_dir, overwrite) as tmp:  # refuses an existing out_dir unless overwrite
         record = write_plan(plan, tmp, formats, final_folder=out_dir)

@@ -51,11 +51,12 @@ CHART_STALL = Stall(window=100, rtol=2e-2, window_unready=600, window_infeasible
 FORMULATION_STALL = "formulation"
 #: COBYLA's box on the chart coordinates (in initial steps; the bound row keeps z in bounds)
 CHART_BOX = 1e3
-#: the initial steps of (3.33) from a warm start (a neighbour's plan in a map) relative to a
-#: cold start's, as the start is near the point's own optimum (not in the thesis). Measured on
-#: the 40 points of the shipped friction wall map solved one after the other (issue 9): summed
-#: solve time warm / cold 1.15 with the cold steps, 0.95 at 0.5, 0.89 at 0.25; every verdict
-#: equal to the cold solve's at each
+#: the initial steps of (3.33) from a map point's warm start (its neighbour's plan) relative to
+#: a cold start's, as the start is near the point's own optimum (not in the thesis). Chosen on
+#: the 40-point grid of ``bench/bench_map.py`` solved one after the other with every start
+#: scaled (issue 9): summed solve time warm / cold 1.15 with the cold steps, 0.95 at 0.5, 0.89
+#: at 0.25, every verdict equal to the cold solve's; as built (round 0 of a warm start only),
+#: interleaved with the cold solves: 0.95 of the time, 0.82 of the (3.33) evaluations
 WARM_STEP_SCALE = 0.25
 
 

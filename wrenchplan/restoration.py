@@ -3,7 +3,7 @@
 Round 0 is the thesis's sequence: (3.33) from the IK guess, then (3.34) — by default with
 the capacity penalty of the restoration already in (3.33), at the default gain (the
 geometric mean of the ``K_a`` bounds; ``solver.capacity_in_round0: false`` gives the
-thesis's plain (3.33)); from a warm start (a map neighbour's plan, ``IKResult.warm``) its
+thesis's plain (3.33)); from a map's warm start (a neighbour's plan, ``IKResult.warm``) its
 (3.33) takes :data:`~wrenchplan.config_opt.WARM_STEP_SCALE` times the cold initial steps. While no ``K_a``
 fits, a restoration round re-solves (3.33) with a :class:`~wrenchplan.config_terms.CapacityPenalty`
 on the vertices that do not fit at the best ``K_a`` so far, then (3.34): round 1 starts from
@@ -35,7 +35,7 @@ import numpy as np
 
 from .bounds import Infeasibility, tool_joint_bound
 from .cobyla import CobylaResult
-from .config_opt import WARM_STEP_SCALE, ConfigResult, polish_equalities, solve_configuration
+from .config_opt import ConfigResult, polish_equalities, solve_configuration
 from .config_problem import ConfigProblem, initial_contact_force
 from .config_terms import CapacityPenalty, PostureTerm
 from .ik import IKResult
@@ -71,9 +71,10 @@ def _round_key(config: ConfigResult, stiff: StiffnessResult):
 
 
 def optimize_with_restoration(model: RobotModel, task: TaskSpec, ik: IKResult, more_seeds: Iterator[IKResult],
-                              timings: dict) -> StagesResult:
+                              timings: dict, warm_step: float = 1.0) -> StagesResult:
     """(3.33) then (3.34), with up to ``solver.restoration_rounds`` restoration rounds;
-    ``timings`` (``ik``, ``config``, ``stiffness`` [s]) is updated in place."""
+    ``timings`` (``ik``, ``config``, ``stiffness`` [s]) is updated in place. ``warm_step``
+    scales round 0's initial steps of (3.33) when ``ik`` ran from a warm start."""
     t0 = time.perf_counter()
     bound = tool_joint_bound(model, task)
     reason = None if bound is None else bound.infeasibility()
@@ -101,7 +102,7 @@ def optimize_with_restoration(model: RobotModel, task: TaskSpec, ik: IKResult, m
             q_start, f_start, terms = nxt.q, None, (CapacityPenalty(best[1].K_a),)
         if task.solver.w_posture > 0:  # stay near the round's start (see the module text)
             terms = tuple(terms) + (PostureTerm(np.array(q_start), task.solver.w_posture),)
-        scale = WARM_STEP_SCALE if rnd == 0 and ik.warm else 1.0  # a neighbour's plan: near its optimum
+        scale = warm_step if rnd == 0 and ik.warm else 1.0  # a map neighbour's plan: near its optimum
         t0 = time.perf_counter()
         config = solve_configuration(model, task, q_start, terms, progress=_log_evaluations("config"), f_c0=f_start,
                                      step_scale=scale)

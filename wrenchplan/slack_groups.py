@@ -53,7 +53,8 @@ def min_by_group(S: np.ndarray, kinds: Sequence[str], units: Sequence[str]) -> d
 
 def min_over_rows(rows: Iterable[Mapping], unit_of: Mapping[str, str]) -> List[Tuple[str, float, str]]:
     """``[(label, min slack, unit)]`` over ``rows`` (``{constraint name: slack}`` each, ``None``
-    slacks and names without a unit skipped), sorted by kind and unit."""
+    slacks and names without a unit skipped), in :func:`group_columns`' order (that of
+    :func:`min_by_group`, so verify.json's ``min_slack_by_group`` reads the same)."""
     best: dict = {}
     for row in rows:
         for name, s in (row or {}).items():
@@ -61,5 +62,4 @@ def min_over_rows(rows: Iterable[Mapping], unit_of: Mapping[str, str]) -> List[T
                 best[name] = min(best.get(name, np.inf), float(s))
     names = list(best)
     groups = group_columns([kind_of(n) for n in names], [unit_of[n] for n in names])
-    out = [(kind, unit, label, min(best[names[j]] for j in cols)) for kind, label, unit, cols in groups]
-    return [(label, value, unit) for _, unit, label, value in sorted(out)]
+    return [(label, min(best[names[j]] for j in cols), unit) for _, label, unit, cols in groups]

@@ -49,12 +49,12 @@ def cone_set(nominal: np.ndarray, axis: np.ndarray, max_push: float, tangential:
 
 def sample_set(samples: np.ndarray, weights: Optional[np.ndarray] = None) -> WrenchSet:
     """Convex hull of wrench samples; ``f_e*`` is their weighted mean (thesis Sec. 3.2.2)."""
-    from scipy.spatial import ConvexHull
+    from .polytope import convex_hull
 
     P = np.atleast_2d(samples)
     w = np.ones(len(P)) if weights is None else np.asarray(weights, dtype=float)
     nominal = (w[:, None] * P).sum(axis=0) / w.sum()
-    hull = ConvexHull(P)
+    hull = convex_hull(P)
     return WrenchSet(P[hull.vertices], nominal, "samples")
 
 

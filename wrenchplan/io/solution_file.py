@@ -45,7 +45,10 @@ def state_record(pc) -> dict:
 
 def plan_record(plan, final_folder: Path) -> dict:
     """Everything ``solution.json`` holds for a :class:`~wrenchplan.algorithm.Plan`; paths are
-    relative to ``final_folder`` (where the folder will end up)."""
+    relative to ``final_folder`` (where the folder will end up). The plan must carry its
+    unoptimised state (``solve_task(..., unoptimized=True)``, the default)."""
+    if plan.unoptimized is None:
+        raise ValueError("the plan was solved with unoptimized=False; solution.json needs the unoptimised state")
     m, t = plan.model, plan.task
     opt = state_record(plan.optimized)
     unopt = state_record(plan.unoptimized)

@@ -20,6 +20,8 @@ import time
 from pathlib import Path
 from typing import Optional
 
+from ..errors import InputError
+
 STATUSES = ("feasible", "infeasible", "unreachable", "error")
 # Test-only fault hook: when CRASH_ENV is a file path that does not exist yet, the point
 # with index CRASH_AT_ENV (default: any) creates the file and kills its worker (os._exit):
@@ -29,6 +31,10 @@ CRASH_AT_ENV = "WRENCHPLAN_MAP_TEST_CRASH_AT"
 THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 
 _MODELS: dict = {}
+
+
+class ModelMismatch(InputError):
+    """A worker's robot model differs from the one the map started with (fatal for the map)."""
 
 
 def pin_threads() -> None:
@@ -48,8 +54,8 @@ def cached_model(robot_file: Path, digest: Optional[str] = None):
     (a Dask worker outlives a map). Rebuilt when the spec file's mtime changes or, given the
     map's ``digest`` (:func:`~wrenchplan.map.store.model_sha256`), when the cached model's
     differs (a URDF edited under an unchanged spec); a rebuilt model that still differs
-    means the robot's files changed since the map started: :class:`InputError`."""
-    from ..errors import InputError
+    means the robot's files changed since the map started, or differ on this worker:
+    :class:`ModelMismatch` (the map stops: :func:`~wrenchplan.map.run.run_map`)."""
     from ..io.robot_file import read_robot_spec
     from ..model import RobotModel
     from .store import model_sha256
@@ -61,8 +67,8 @@ def cached_model(robot_file: Path, digest: Optional[str] = None):
         model = RobotModel(read_robot_spec(Path(key)))
         hit = _MODELS[key] = (stamp, model, model_sha256(model))
     if digest is not None and hit[2] != digest:
-        raise InputError("the robot model (its URDF or collision pairs) changed since the map started; "
-                         "rerun with --overwrite", key)
+        raise ModelMismatch("this worker's robot model is not the one the map started with: robot files "
+                            "(a URDF, a mounted robot, a package) edited since, or other files on this worker", key)
     return hit[1]
 
 
@@ -115,18 +121,28 @@ def _crash_hook(index: int) -> None:
 def solve_point(job: dict) -> dict:
     """Solve one point: ``job`` = ``{index, task_path, mapping, warm_start, plans_dir[, model_sha256]}``.
 
-    With a warm start (a neighbour's ``q*``) the solve starts there; if that plan is not
+    With a warm start (a neighbour's ``q*``) the solve starts there, its (3.33) with
+    :data:`~wrenchplan.config_opt.WARM_STEP_SCALE` times the cold steps; if that plan is not
     accepted, a cold solve is run too and the better plan is kept (so a warm start never
-    turns a feasible point infeasible)."""
+    turns a feasible point infeasible). ``evaluations_spent`` sums the evaluations of both.
+    A :class:`ModelMismatch` is returned as ``fatal`` (the driver stops the map)."""
     pin_threads()
     logging.getLogger("wrenchplan").setLevel(logging.WARNING)
     _crash_hook(int(job["index"]))
     from ..errors import UnreachableError
     from ..io.task_file import task_from_mapping
     from ..algorithm import solve_task
+    from ..config_opt import WARM_STEP_SCALE
 
     t0 = time.perf_counter()
     out = {"index": int(job["index"]), "pid": os.getpid(), "warm": "cold", "message": ""}
+    spent: dict = {}  # evaluations of every solve run for the point (a fallback's too)
+
+    def count(plan):
+        for k, n in plan.evaluations.items():
+            spent[k] = spent.get(k, 0) + int(n)
+        return plan
+
     try:
         task = task_from_mapping(job["mapping"], Path(job["task_path"]))
         model = cached_model(task.robot_file, job.get("model_sha256"))
@@ -137,22 +153,24 @@ def solve_point(job: dict) -> dict:
             import numpy as np
 
             try:
-                plan = solve_task(task, model, warm_start=np.asarray(warm, dtype=float), fork=False,
-                                  unoptimized=keep)
-                out["warm"] = "warm"
+                plan = count(solve_task(task, model, warm_start=np.asarray(warm, dtype=float), fork=False,
+                                        unoptimized=keep, warm_step=WARM_STEP_SCALE))
+                out["warm"] = "warm" if plan.ik.warm else "cold"  # "cold": the warm seed's IK did not converge
             except UnreachableError:
                 raise
             except Exception:  # a failed warm start falls back to the cold solve below
                 plan = None
         if plan is None or not plan.verdict.accepted:
-            cold = solve_task(task, model, fork=False, unoptimized=keep)  # the workers use the cores
+            cold = count(solve_task(task, model, fork=False, unoptimized=keep))  # the workers use the cores
             if plan is None or _better(cold, plan):
                 plan, out["warm"] = cold, ("cold" if plan is None and warm is None else "cold-fallback")
-        out.update(plan_record(plan))
+        out.update(plan_record(plan), evaluations_spent=spent)
         if job.get("plans_dir"):
             from ..api import write_solution
 
             write_solution(plan, Path(job["plans_dir"]) / str(job["index"]), overwrite=True)
+    except ModelMismatch as exc:
+        out.update(status="error", message=str(exc), fatal=True)
     except UnreachableError as exc:
         out.update(status="unreachable", message=str(exc))
     except Exception as exc:  # a point's failure is its status, not the map's

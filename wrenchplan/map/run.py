@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Optional, Sequence
 
+from ..errors import InputError
 from .dataset import build_dataset, write_netcdf
 from .engines import make_engine, run_points
 from .grid import DEFAULT_MAX_POINTS, Grid, apply_overrides, build_grid
@@ -111,7 +112,9 @@ def run_map(job: MapJob, workers: Optional[int] = None, scheduler: Optional[str]
     """Solve the points not yet in the folder, then write ``map.nc`` and the figures.
 
     ``on_progress(record, done, total, counts)`` is called after each point. Ctrl-C stops
-    the workers, keeps the finished points and writes a partial map."""
+    the workers, keeps the finished points and writes a partial map. A worker whose robot
+    model is not the map's (:class:`~wrenchplan.map.point.ModelMismatch`) stops the map with an
+    :class:`InputError`; the finished points stay in the folder for a rerun."""
     t0 = time.perf_counter()
     records = job.store.done()
     grid = job.grid
@@ -126,6 +129,8 @@ def run_map(job: MapJob, workers: Optional[int] = None, scheduler: Optional[str]
                 "warm_start": warm, "plans_dir": plans, "model_sha256": job.meta["model_sha256"]}
 
     def on_result(rec: dict) -> None:
+        if rec.get("fatal"):  # not written: the point is solved again once the files are right
+            raise InputError(f"map stopped, the finished points kept: {rec['message']}")
         rec = dict(rec, run=run_id, point=grid.overrides(int(rec["index"])))
         job.store.write(rec)
         records[int(rec["index"])] = rec

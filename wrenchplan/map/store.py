@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import logging
 import shutil
 from pathlib import Path
 
@@ -25,6 +26,7 @@ from ..errors import InputError
 from ..io.atomic import write_text_atomic
 from ..io.results import dumps
 
+log = logging.getLogger("wrenchplan")
 FORMAT = "wrenchplan-map/1"
 MANIFEST = "grid.json"
 
@@ -55,8 +57,11 @@ def manifest(task_file: Path, task_text: str, robot_file: Path, robot_text: str,
             "grid": grid.to_dict(), "warm_start": bool(warm)}
 
 
-def _same(a: dict, b: dict) -> list:
-    return [name for k, name in _IDENTITY.items() if a.get(k) != b.get(k)]
+def _same(old: dict, new: dict) -> list:
+    """The names of what differs; a manifest written before ``model_sha256`` existed (wrenchplan
+    0.2.0 before 17 Dec 2026) is not compared on it (:meth:`MapStore.open` warns)."""
+    keys = [k for k in _IDENTITY if k in old or k != "model_sha256"]
+    return [_IDENTITY[k] for k in keys if old.get(k) != new.get(k)]
 
 
 class MapStore:
@@ -83,6 +88,9 @@ class MapStore:
             if diff:
                 raise InputError("this folder holds a map of a different " + ", ".join(diff)
                                  + "; pass --overwrite to replace it", folder)
+            if "model_sha256" not in old:
+                log.warning("%s: map written by an earlier wrenchplan: the robot model (URDF) of its finished "
+                            "points cannot be checked; resuming on the robot spec's hash alone", man)
         elif folder.exists() and (not folder.is_dir() or any(folder.iterdir())):
             raise InputError("output exists and is not a map folder; pass --overwrite to replace it", folder)
         store = cls(folder)

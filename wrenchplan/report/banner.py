@@ -12,7 +12,7 @@ from typing import List, Mapping, Optional, Sequence
 
 import numpy as np
 
-from ..slack_groups import min_over_rows, split_key
+from ..slack_groups import kind_of, min_over_rows, split_key
 from . import Banner, Table
 
 HEADLINES = {
@@ -37,7 +37,7 @@ def kind_units(names: Sequence[str], units: Sequence[str]) -> dict:
     add ``"q_f"``, the unit of the base deflection)."""
     out: dict = {}
     for n, u in zip(names, units):
-        kind = "torque" if n.startswith("tau[") else "contact"
+        kind = kind_of(n)
         if u not in out.setdefault(kind, []):
             out[kind].append(u)
     return {k: " or ".join(v) for k, v in out.items()}

@@ -18,6 +18,7 @@ from matplotlib.colors import TwoSlopeNorm  # noqa: E402
 from matplotlib.patches import Patch, Rectangle  # noqa: E402
 
 from ..model import RobotModel  # noqa: E402
+from ..slack_groups import kind_of  # noqa: E402
 
 BINDING = "#d62728"
 VERTEX_CMAP = "viridis"
@@ -216,7 +217,7 @@ def vertex_blocks(a, to_figure) -> list:
     rows = rec["check"]["vertices"]
     names = rec["check"]["constraints"]["names"]
     units = rec["check"]["constraints"]["units"]
-    kinds = ["torque" if n.startswith("tau[") else "contact" for n in names]
+    kinds = [kind_of(n) for n in names]
     tau = np.array([r["tau_a"] for r in rows], float)
     S = np.array([[r["slacks"][n] for n in names] for r in rows], float)
     table = []

@@ -18,9 +18,9 @@ from dataclasses import dataclass
 from typing import Tuple
 
 import numpy as np
-from scipy.spatial import ConvexHull
 
 from ..arrays import readonly
+from ..polytope import convex_hull
 
 
 @dataclass(frozen=True)
@@ -100,7 +100,7 @@ def largest_push(vertices: np.ndarray, nominal: np.ndarray) -> np.ndarray:
     """``f_e* + s u`` with the largest ``s >= 0`` inside ``conv(W_e^d)`` (``u`` :func:`push_direction`)."""
     V = np.atleast_2d(vertices)
     u = push_direction(V, nominal)
-    hull = ConvexHull(V)
+    hull = convex_hull(V)
     A, b = hull.equations[:, :-1], -hull.equations[:, -1]
     rate = A @ u
     room = b - A @ nominal
@@ -124,7 +124,7 @@ def surface_samples(vertices: np.ndarray, count: int, seed: int = 0) -> np.ndarr
     if count <= 0:
         return np.zeros((0, np.atleast_2d(vertices).shape[1]))
     V = np.atleast_2d(np.asarray(vertices, float))
-    hull = ConvexHull(V)
+    hull = convex_hull(V)
     simplices = hull.simplices
     areas = np.empty(len(simplices))
     for k, s in enumerate(simplices):
