@@ -1,7 +1,9 @@
 """Run one independent computation in a forked child while this process goes on.
 
 Algorithm 1's unoptimised comparison state (:mod:`.unoptimized`) depends only on the IK
-result, not on (3.33)/(3.34): on a machine with a spare core it can run beside them.
+result, not on (3.33)/(3.34): on a machine with a spare core it can run beside them; the
+report's polytope and vertex figures likewise beside its other figures
+(:mod:`wrenchplan.report.build`).
 :func:`beside` forks (the child shares the parent's model, no pickling of pinocchio or
 coal objects), and :meth:`Beside.result` returns what the child computed, as if the call
 had run here at that point: its log records are replayed through the ``wrenchplan``

@@ -87,7 +87,8 @@ class Document:
 
 def to_figure(name: str, fig, caption: str, svg: bool = False, dpi: int = 100) -> Figure:
     """A :class:`Figure` block from a matplotlib figure (PNG, optionally SVG); closes it.
-    With ``-v`` the time each figure took to render is logged."""
+    The SVG is deterministic (no date; its element ids salted with ``name``, not a random
+    UUID). With ``-v`` the time each figure took to render is logged."""
     import io
     import logging
     import time
@@ -103,7 +104,8 @@ def to_figure(name: str, fig, caption: str, svg: bool = False, dpi: int = 100) -
     svg_bytes = None
     if svg:
         sbuf = io.BytesIO()
-        fig.savefig(sbuf, format="svg")
+        with matplotlib.rc_context({"svg.hashsalt": f"wrenchplan-{name}"}):
+            fig.savefig(sbuf, format="svg", metadata={"Date": None})
         svg_bytes = sbuf.getvalue()
     plt.close(fig)
     logging.getLogger("wrenchplan").info("report: figure %s rendered in %.2f s (%d kB PNG%s)", name,

@@ -4,7 +4,9 @@ The plan is loaded once (:func:`wrenchplan.io.plan_file.load_plan`: ``solution.j
 task and robot copies in ``inputs/``, the verdicts joined with ``verify*/verify.json``) and
 its states re-analysed with that same task and model (``check_state``: optimised state,
 unoptimised state, optimised state without the support contact) for the sets and matrices
-``solution.json`` does not store. The report opens with the verdict banner; every number in
+``solution.json`` does not store. The polytope and vertex figures are drawn in a forked child
+while this process reads the robot's meshes and draws the configuration and stiffness ones
+(:mod:`wrenchplan.beside`; the same files either way). The report opens with the verdict banner; every number in
 its tables is read from the stored plan, except the extent ratios and eigenvalues.
 Files are written only through :mod:`wrenchplan.io.atomic`.
 """
@@ -22,6 +24,7 @@ import matplotlib
 matplotlib.use("Agg")
 import numpy as np  # noqa: E402
 
+from ..beside import beside  # noqa: E402
 from ..state_check import PolytopeCheck, check_state  # noqa: E402
 from ..errors import InputError, NumericalError, OutputExists  # noqa: E402
 from ..io.atomic import atomic_output_dir, write_files_atomic  # noqa: E402
@@ -125,20 +128,23 @@ def make_report(stored: StoredPlan, display_folder: Optional[Path] = None,
     rec = stored.record
     progress("report: re-analysing the stored states of %s", shown)
     a = analyse(stored, shown)
-    geo = load_robot_geometry(stored.model)
+    progress("report: drawing the figures")
+    far = beside(_polytope_and_vertex_blocks, a)  # half of the work, on the other core
+    try:
+        geo = load_robot_geometry(stored.model)  # pinocchio/coal read the visual meshes: about 2 s
+        configuration, stiffness = configuration_blocks(a, geo, to_figure), stiffness_blocks(a, to_figure)
+        scale, glb = _scene(a, geo)
+        polytopes_and_vertices = far.result()
+    finally:
+        far.cancel()
     doc = Document(f"wrenchplan report: {rec['task_name']} on {rec['robot']}")
     changes = [_shown(c, stored, shown) for c in stored.input_changes]
     doc.add(verdict_banner(a.verdicts["optimized"], stored.verification.get("optimized"), a.units, changes,
                            a.verdicts["unoptimized"], rec))
     summary_blocks(doc, a)
-    progress("report: drawing the figures")
-    doc.add(*configuration_blocks(a, geo, to_figure))
-    doc.add(*polytope_blocks(a, to_figure))
-    doc.add(*vertex_blocks(a, to_figure))
-    doc.add(*stiffness_blocks(a, to_figure))
+    doc.add(*configuration, *polytopes_and_vertices, *stiffness)
     pngs = verify_figures(stored.folder) if verify_pngs is None else verify_pngs
     doc.add(*verification_blocks(a, pngs))
-    scale, glb = _scene(a, geo)
     doc.add(Heading("Files"), Bullets([
         f"`scene.glb`: glTF scene of the robot in q* (every link with visual geometry, a grey skeleton for the links "
         f"without) with the polytopes at the task frame, force scale 1 N = {scale:g} m "
@@ -159,6 +165,12 @@ def make_report(stored: StoredPlan, display_folder: Optional[Path] = None,
     progress("report: %d figures (%d from verify) in %.1f s", len(doc.figures), sum(len(v) for v in pngs.values()),
              time.perf_counter() - t0)
     return files
+
+
+def _polytope_and_vertex_blocks(a: Analyses) -> list:
+    """The polytope and per-vertex sections, drawn in a forked child beside the others when
+    a spare core allows (:func:`~wrenchplan.beside.beside`: the same bytes either way)."""
+    return [*polytope_blocks(a, to_figure), *vertex_blocks(a, to_figure)]
 
 
 def _scene(a: Analyses, geo) -> tuple:

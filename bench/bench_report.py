@@ -1,0 +1,92 @@
+"""Benchmark: ``wrenchplan report`` with its polytope and vertex figures drawn in a forked child
+beside the others (``beside(..., fork=True)``) against one process (``fork=False``), alternating
+in one process on the same stored plan, so that both see the same load: the ratio is the
+same-run speed-up. Also checks that both give the same files to the byte.
+
+Usage::
+
+    python bench/bench_report.py [--repeats 3] [--tasks friction_II,bilateral_III]
+
+Each task is solved once into a temporary folder first (not timed). Writes
+``bench/results/report.json`` and ``report.md``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from _common import RESULTS, ROOT, provenance, publish  # noqa: E402
+
+sys.path.insert(0, str(ROOT))
+TASKS = ("friction_II", "bilateral_III")
+
+
+def bench_task(name: str, repeats: int, tmp: Path) -> dict:
+    import wrenchplan.report.build as build
+    from wrenchplan.algorithm import solve_file
+    from wrenchplan.beside import beside
+    from wrenchplan.io.plan_file import load_plan
+    from wrenchplan.io.solution_file import write_plan
+
+    folder = tmp / name.replace("/", "_")
+    folder.mkdir(parents=True)
+    write_plan(solve_file(ROOT / "tasks" / f"{name}.yaml"), folder, ("ply",))
+    stored = load_plan(folder)
+    walls = {False: [], True: []}
+    ref, same = None, True
+    real = build.beside
+    try:
+        for _ in range(repeats):
+            for fork in (False, True):
+                build.beside = lambda fn, *args, fork=fork: beside(fn, *args, fork=fork)
+                t0 = time.perf_counter()
+                files = build.make_report(stored)
+                walls[fork].append(time.perf_counter() - t0)
+                ref = ref or files
+                same = same and sorted(ref) == sorted(files) and all(ref[k] == files[k] for k in ref)
+    finally:
+        build.beside = real
+    seq, par = statistics.median(walls[False]), statistics.median(walls[True])
+    return {"task": name, "one_process_s": seq, "forked_s": par, "speedup": seq / par, "same_files": same,
+            "files": len(ref), "walls": {"one_process": walls[False], "forked": walls[True]}}
+
+
+def summary_markdown(res: dict) -> str:
+    lines = [f"### report: polytope and vertex figures forked vs one process (median of {res['repeats']}, alternating)",
+             "", f"Load average {res['loadavg_start'][0]:.2f} at start, {res['loadavg_end'][0]:.2f} at end; "
+             f"{res['cpus']} CPUs. `make_report` on a stored plan (re-analysis, meshes, 11 figures, HTML, Markdown, glTF).",
+             "", "| task | one process [s] | forked [s] | speed-up | files | same files to the byte |",
+             "|---|---|---|---|---|---|"]
+    for t in res["tasks"]:
+        lines.append(f"| {t['task']} | {t['one_process_s']:.2f} | {t['forked_s']:.2f} | {t['speedup']:.2f}x | "
+                     f"{t['files']} | {'yes' if t['same_files'] else 'NO'} |")
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--tasks", default="")
+    ap.add_argument("--out", default=str(RESULTS / "report.json"))
+    args = ap.parse_args(argv)
+    names = [n.strip() for n in args.tasks.split(",") if n.strip()] or list(TASKS)
+    res = {"provenance": provenance(), "benchmark": "report", "cpus": os.cpu_count(), "repeats": args.repeats,
+           "loadavg_start": os.getloadavg(), "tasks": []}
+    out = Path(args.out)
+    with tempfile.TemporaryDirectory(prefix="bench_report_") as tmp:
+        for name in names:
+            res["tasks"].append(bench_task(name, args.repeats, Path(tmp)))
+            res["loadavg_end"] = os.getloadavg()
+            out.write_text(json.dumps(res, indent=1, default=float))
+    return publish(out, summary_markdown(res))
+
+
+if __name__ == "__main__":
+    sys.exit(main())
