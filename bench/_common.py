@@ -29,6 +29,30 @@ def publish(out: Path, md: str) -> int:
     return 0
 
 
+def per_task_main(name: str, doc: str, tasks, repeats: int, bench_task, summary_markdown, argv=None) -> int:
+    """The ``main`` of a bench that times each task ``--repeats`` times (``--tasks a,b``; default
+    ``tasks``): ``bench_task(task, repeats)`` per task, the JSON written after each (with the
+    load average and provenance), then ``summary_markdown(result)`` published."""
+    import argparse
+    import json
+    import os
+
+    ap = argparse.ArgumentParser(description=doc.splitlines()[0])
+    ap.add_argument("--repeats", type=int, default=repeats)
+    ap.add_argument("--tasks", default="")
+    ap.add_argument("--out", default=str(RESULTS / f"{name}.json"))
+    args = ap.parse_args(argv)
+    names = [n.strip() for n in args.tasks.split(",") if n.strip()] or list(tasks)
+    res = {"provenance": provenance(), "benchmark": name, "cpus": os.cpu_count(), "repeats": args.repeats,
+           "loadavg_start": os.getloadavg(), "tasks": []}
+    out = Path(args.out)
+    for task in names:
+        res["tasks"].append(bench_task(task, args.repeats))
+        res["loadavg_end"] = os.getloadavg()
+        out.write_text(json.dumps(res, indent=1, default=float))
+    return publish(out, summary_markdown(res))
+
+
 def apply_overrides(doc: dict, overrides) -> dict:
     """Set ``(dotted key, YAML value)`` pairs (a bench's ``--set KEY=VALUE``) in a task mapping."""
     import yaml

@@ -12,17 +12,13 @@ Writes ``bench/results/fork.json`` and ``fork.md``.
 
 from __future__ import annotations
 
-import argparse
-import json
-import os
 import statistics
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
-from _common import RESULTS, ROOT, provenance, publish  # noqa: E402
+from _common import ROOT, per_task_main  # noqa: E402
 
 sys.path.insert(0, str(ROOT))
 TASKS = ("bilateral_I", "bilateral_II", "bilateral_III", "friction_I", "friction_II", "friction_III",
@@ -68,20 +64,7 @@ def summary_markdown(res: dict) -> str:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeats", type=int, default=5)
-    ap.add_argument("--tasks", default="")
-    ap.add_argument("--out", default=str(RESULTS / "fork.json"))
-    args = ap.parse_args(argv)
-    names = [n.strip() for n in args.tasks.split(",") if n.strip()] or list(TASKS)
-    res = {"provenance": provenance(), "benchmark": "fork", "cpus": os.cpu_count(), "repeats": args.repeats,
-           "loadavg_start": os.getloadavg(), "tasks": []}
-    out = Path(args.out)
-    for name in names:
-        res["tasks"].append(bench_task(name, args.repeats))
-        res["loadavg_end"] = os.getloadavg()
-        out.write_text(json.dumps(res, indent=1, default=float))
-    return publish(out, summary_markdown(res))
+    return per_task_main("fork", __doc__, TASKS, 5, bench_task, summary_markdown, argv)
 
 
 if __name__ == "__main__":

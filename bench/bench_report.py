@@ -13,22 +13,24 @@ Each task is solved once into a temporary folder first (not timed). Writes
 
 from __future__ import annotations
 
-import argparse
-import json
-import os
 import statistics
 import sys
 import tempfile
 import time
 from pathlib import Path
 
-from _common import RESULTS, ROOT, provenance, publish  # noqa: E402
+from _common import ROOT, per_task_main  # noqa: E402
 
 sys.path.insert(0, str(ROOT))
 TASKS = ("friction_II", "bilateral_III")
 
 
-def bench_task(name: str, repeats: int, tmp: Path) -> dict:
+def bench_task(name: str, repeats: int) -> dict:
+    with tempfile.TemporaryDirectory(prefix="bench_report_") as tmp:
+        return _bench_task(name, repeats, Path(tmp))
+
+
+def _bench_task(name: str, repeats: int, tmp: Path) -> dict:
     import wrenchplan.report.build as build
     from wrenchplan.algorithm import solve_file
     from wrenchplan.beside import beside
@@ -71,21 +73,7 @@ def summary_markdown(res: dict) -> str:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeats", type=int, default=3)
-    ap.add_argument("--tasks", default="")
-    ap.add_argument("--out", default=str(RESULTS / "report.json"))
-    args = ap.parse_args(argv)
-    names = [n.strip() for n in args.tasks.split(",") if n.strip()] or list(TASKS)
-    res = {"provenance": provenance(), "benchmark": "report", "cpus": os.cpu_count(), "repeats": args.repeats,
-           "loadavg_start": os.getloadavg(), "tasks": []}
-    out = Path(args.out)
-    with tempfile.TemporaryDirectory(prefix="bench_report_") as tmp:
-        for name in names:
-            res["tasks"].append(bench_task(name, args.repeats, Path(tmp)))
-            res["loadavg_end"] = os.getloadavg()
-            out.write_text(json.dumps(res, indent=1, default=float))
-    return publish(out, summary_markdown(res))
+    return per_task_main("report", __doc__, TASKS, 3, bench_task, summary_markdown, argv)
 
 
 if __name__ == "__main__":
