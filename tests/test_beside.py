@@ -143,3 +143,59 @@ def test_plan_with_the_unoptimized_state_forked_is_the_same(tiny):
             assert np.array_equal(getattr(x.state, field), getattr(y.state, field))
         assert x.verdict.to_dict() == y.verdict.to_dict()
     assert b.timings["total"] > 0.0 and a.timings["unoptimized"] > 0.0
+
+
+def _alive(pid: int) -> bool:
+    try:
+        with open(f"/proc/{pid}/status") as fh:
+            return not any(line.startswith("State:") and "Z" in line.split()[1] for line in fh)
+    except FileNotFoundError:
+        return False
+
+
+def test_the_child_dies_with_its_parent(tmp_path):
+    """An answer larger than a pipe's buffer used to block an orphaned child in its write for
+    ever (a killed `wrenchplan report` or server left it holding the server's socket)."""
+    import subprocess
+    import sys
+
+    script = tmp_path / "parent.py"
+    script.write_text(
+        "import time\n"
+        "from wrenchplan.beside import beside\n"
+        "def big():\n"
+        "    time.sleep(0.5)\n"
+        "    return b'x' * 4_000_000\n"
+        "h = beside(big, fork=True)\n"
+        "print(h.proc.pid, flush=True)\n"
+        "time.sleep(60)\n")
+    parent = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True)
+    child = None
+    try:
+        child = int(parent.stdout.readline())
+        assert _alive(child)
+        parent.kill()
+        parent.wait(timeout=10)
+        deadline = time.monotonic() + 10
+        while _alive(child) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert not _alive(child)
+    finally:
+        parent.kill()
+        if child is not None and _alive(child):  # leave no orphan behind a failure
+            os.kill(child, 9)
+
+
+def test_a_childs_exception_carries_its_traceback():
+    def deep():
+        raise NumericalError("deep inside the child")
+
+    def fn():
+        return deep()
+
+    h = beside(fn, fork=True)
+    assert h.forked
+    with pytest.raises(NumericalError, match="deep inside") as info:
+        h.result()
+    notes = "\n".join(getattr(info.value, "__notes__", []))
+    assert "in the forked helper" in notes and "in deep" in notes

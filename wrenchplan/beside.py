@@ -11,9 +11,12 @@ logger, its warnings re-issued (with the issuing module's registry: once per loc
 both), its output written, its exception re-raised. Same code, same inputs, so the same bits
 as the call in this process.
 
-Forking is only done where it is safe and useful: POSIX ``fork``, at least 2 CPUs for this
+Forking is only done where it is safe and useful: Linux ``fork``, at least 2 CPUs for this
 process, and a single-threaded parent (a Dask worker runs tasks in threads: never forked).
-Otherwise, or when the child dies without an answer, the call runs here at ``result()``.
+Otherwise, or when the child dies without an answer, the call runs here at ``result()``. The
+child dies with its parent (``PR_SET_PDEATHSIG``; it also holds no read end of its pipe), its
+exception comes back with the child's traceback as a note, and its log lines are replayed
+when ``result()`` is called (after the parent's own lines of the same stretch).
 """
 
 from __future__ import annotations
@@ -25,6 +28,7 @@ import pickle
 import sys
 import threading
 import time
+import traceback
 import warnings
 from typing import Any, Callable, Optional
 
@@ -32,11 +36,14 @@ log = logging.getLogger("wrenchplan")
 
 
 def can_fork() -> bool:
-    """True when forking a helper here is safe (single-threaded, ``fork`` start method) and
-    useful (at least 2 CPUs available to this process)."""
+    """True when forking a helper here is safe (Linux, single-threaded, ``fork`` start method:
+    macOS system libraries are not fork-safe, which is why Python spawns there) and useful (at
+    least 2 CPUs available to this process)."""
     import multiprocessing
 
-    if "fork" not in multiprocessing.get_all_start_methods() or threading.active_count() > 1:
+    if not sys.platform.startswith("linux") or threading.active_count() > 1:
+        return False
+    if "fork" not in multiprocessing.get_all_start_methods():
         return False
     try:
         cpus = len(os.sched_getaffinity(0))
@@ -54,8 +61,24 @@ class _Records(logging.Handler):
         self.records.append((record.levelno, record.getMessage()))
 
 
-def _child(conn, fn, args) -> None:
+def _die_with_parent() -> None:
+    """Linux: the kernel kills this child when its parent dies (else an orphan whose answer is
+    larger than the pipe's buffer would block in its write forever)."""
+    try:
+        import ctypes
+        import signal
+
+        ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGKILL))  # PR_SET_PDEATHSIG = 1
+    except (OSError, AttributeError):  # pragma: no cover - not Linux: the closed read end below remains
+        pass
+
+
+def _child(conn, parent_end, parent_pid: int, fn, args) -> None:
     """In the fork: run ``fn(*args)`` with logs, warnings and output captured; send them."""
+    parent_end.close()  # so that a dead parent means a broken pipe here, not a blocked write
+    _die_with_parent()
+    if os.getppid() != parent_pid:  # the parent died before the line above
+        os._exit(1)
     handler = _Records()
     log.handlers = [handler]
     out, err = io.StringIO(), io.StringIO()
@@ -66,6 +89,7 @@ def _child(conn, fn, args) -> None:
         try:
             value, exc = fn(*args), None
         except BaseException as e:  # noqa: BLE001 - every failure goes back to the parent
+            e.add_note("in the forked helper:\n" + traceback.format_exc().rstrip())  # the child's traceback
             value, exc = None, e
         elapsed = time.perf_counter() - t0
     shown = [(w.message, w.category, w.filename, w.lineno) for w in caught]
@@ -101,16 +125,20 @@ class Beside:
             import multiprocessing
 
             ctx = multiprocessing.get_context("fork")
-            self.conn, child_end = ctx.Pipe(duplex=False)
+            child_end = None
             try:
-                self.proc = ctx.Process(target=_child, args=(child_end, fn, args), daemon=True)
+                self.conn, child_end = ctx.Pipe(duplex=False)
+                self.proc = ctx.Process(target=_child, args=(child_end, self.conn, os.getpid(), fn, args),
+                                        daemon=True)
                 self.proc.start()
-            except OSError as exc:  # no fork (memory, process limit): the call runs here
+            except OSError as exc:  # no fork or no pipe (memory, process or file limits): the call runs here
                 log.debug("fork failed (%s); the call runs here", exc)
                 self.proc = None
-                self.conn.close()
+                if self.conn is not None:
+                    self.conn.close()
             finally:
-                child_end.close()
+                if child_end is not None:
+                    child_end.close()
 
     @property
     def forked(self) -> bool:
@@ -134,6 +162,7 @@ class Beside:
         self.proc.join(timeout=5.0)  # it has answered and is exiting
         self.cancel()
         if message.get("again"):  # its outcome could not be sent back: make the call here
+            log.debug("the forked helper's outcome could not be sent back; running it here")
             return self.result()
         for level, text in message["logs"]:
             log.log(level, "%s", text)

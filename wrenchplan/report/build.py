@@ -128,6 +128,11 @@ def make_report(stored: StoredPlan, display_folder: Optional[Path] = None,
     rec = stored.record
     progress("report: re-analysing the stored states of %s", shown)
     a = analyse(stored, shown)
+    doc = Document(f"wrenchplan report: {rec['task_name']} on {rec['robot']}")
+    changes = [_shown(c, stored, shown) for c in stored.input_changes]
+    doc.add(verdict_banner(a.verdicts["optimized"], stored.verification.get("optimized"), a.units, changes,
+                           a.verdicts["unoptimized"], rec))
+    summary_blocks(doc, a)
     progress("report: drawing the figures")
     far = beside(_polytope_and_vertex_blocks, a)  # half of the work, on the other core
     try:
@@ -137,11 +142,6 @@ def make_report(stored: StoredPlan, display_folder: Optional[Path] = None,
         polytopes_and_vertices = far.result()
     finally:
         far.cancel()
-    doc = Document(f"wrenchplan report: {rec['task_name']} on {rec['robot']}")
-    changes = [_shown(c, stored, shown) for c in stored.input_changes]
-    doc.add(verdict_banner(a.verdicts["optimized"], stored.verification.get("optimized"), a.units, changes,
-                           a.verdicts["unoptimized"], rec))
-    summary_blocks(doc, a)
     doc.add(*configuration, *polytopes_and_vertices, *stiffness)
     pngs = verify_figures(stored.folder) if verify_pngs is None else verify_pngs
     doc.add(*verification_blocks(a, pngs))
