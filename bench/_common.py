@@ -53,6 +53,21 @@ def per_task_main(name: str, doc: str, tasks, repeats: int, bench_task, summary_
     return publish(out, summary_markdown(res))
 
 
+def side_by_side_markdown(res: dict, title: str, note: str, extra: tuple, same: str, cells) -> str:
+    """The summary of a :func:`per_task_main` bench comparing ``one_process_s`` and ``forked_s``
+    per task: ``extra`` column names, ``same`` the name of the equality column, ``cells(t)``
+    their strings for task record ``t`` (the last one yes/no)."""
+    lines = [f"### {title} (median of {res['repeats']}, alternating)", "",
+             f"Load average {res['loadavg_start'][0]:.2f} at start, {res['loadavg_end'][0]:.2f} at end; "
+             f"{res['cpus']} CPUs.{(' ' + note) if note else ''}", "",
+             "| task | one process [s] | forked [s] | speed-up | " + " | ".join((*extra, same)) + " |",
+             "|---|---|---|---|" + "---|" * (len(extra) + 1)]
+    for t in res["tasks"]:
+        lines.append(f"| {t['task']} | {t['one_process_s']:.2f} | {t['forked_s']:.2f} | {t['speedup']:.2f}x | "
+                     + " | ".join(cells(t)) + " |")
+    return "\n".join(lines)
+
+
 def apply_overrides(doc: dict, overrides) -> dict:
     """Set ``(dotted key, YAML value)`` pairs (a bench's ``--set KEY=VALUE``) in a task mapping."""
     import yaml

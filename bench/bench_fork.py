@@ -18,7 +18,7 @@ import time
 
 import numpy as np
 
-from _common import ROOT, per_task_main  # noqa: E402
+from _common import ROOT, per_task_main, side_by_side_markdown  # noqa: E402
 
 sys.path.insert(0, str(ROOT))
 TASKS = ("bilateral_I", "bilateral_II", "bilateral_III", "friction_I", "friction_II", "friction_III",
@@ -52,15 +52,9 @@ def bench_task(name: str, repeats: int) -> dict:
 
 
 def summary_markdown(res: dict) -> str:
-    lines = [f"### solve_task: unoptimised state forked vs in one process (median of {res['repeats']}, alternating)", "",
-             f"Load average {res['loadavg_start'][0]:.2f} at start, {res['loadavg_end'][0]:.2f} at end; "
-             f"{res['cpus']} CPUs.", "",
-             "| task | one process [s] | forked [s] | speed-up | unoptimised state [s] | same plan to the bit |",
-             "|---|---|---|---|---|---|"]
-    for t in res["tasks"]:
-        lines.append(f"| {t['task']} | {t['one_process_s']:.2f} | {t['forked_s']:.2f} | {t['speedup']:.2f}x | "
-                     f"{t['unoptimized_s']:.2f} | {'yes' if t['same_plan'] else 'NO'} |")
-    return "\n".join(lines)
+    return side_by_side_markdown(res, "solve_task: unoptimised state forked vs in one process", "",
+                                 ("unoptimised state [s]",), "same plan to the bit",
+                                 lambda t: (f"{t['unoptimized_s']:.2f}", "yes" if t["same_plan"] else "NO"))
 
 
 def main(argv=None) -> int:

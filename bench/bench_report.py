@@ -19,7 +19,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from _common import ROOT, per_task_main  # noqa: E402
+from _common import ROOT, per_task_main, side_by_side_markdown  # noqa: E402
 
 sys.path.insert(0, str(ROOT))
 TASKS = ("friction_II", "bilateral_III")
@@ -61,15 +61,10 @@ def _bench_task(name: str, repeats: int, tmp: Path) -> dict:
 
 
 def summary_markdown(res: dict) -> str:
-    lines = [f"### report: polytope and vertex figures forked vs one process (median of {res['repeats']}, alternating)",
-             "", f"Load average {res['loadavg_start'][0]:.2f} at start, {res['loadavg_end'][0]:.2f} at end; "
-             f"{res['cpus']} CPUs. `make_report` on a stored plan (re-analysis, meshes, 11 figures, HTML, Markdown, glTF).",
-             "", "| task | one process [s] | forked [s] | speed-up | files | same files to the byte |",
-             "|---|---|---|---|---|---|"]
-    for t in res["tasks"]:
-        lines.append(f"| {t['task']} | {t['one_process_s']:.2f} | {t['forked_s']:.2f} | {t['speedup']:.2f}x | "
-                     f"{t['files']} | {'yes' if t['same_files'] else 'NO'} |")
-    return "\n".join(lines)
+    return side_by_side_markdown(res, "report: polytope and vertex figures forked vs one process",
+                                 "`make_report` on a stored plan (re-analysis, meshes, 11 figures, HTML, Markdown, glTF).",
+                                 ("files",), "same files to the byte",
+                                 lambda t: (str(t["files"]), "yes" if t["same_files"] else "NO"))
 
 
 def main(argv=None) -> int:
