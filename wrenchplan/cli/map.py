@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 import shlex
 import sys
 import time
@@ -79,10 +80,13 @@ def map_cmd(ctx, task, varies, out, overwrite, workers, scheduler, keep_plans, n
         raise click.UsageError("--out DIR is required")
     if workers is not None and scheduler:
         raise click.UsageError("give --workers or --scheduler, not both")
+    if scheduler is not None and not re.fullmatch(r"[a-z][a-z0-9+.-]*://\S+|[^\s:/]+:\d+", scheduler):
+        raise click.BadParameter(f"'{scheduler}' is not a scheduler address (tcp://HOST:PORT or HOST:PORT)",
+                                 param_hint="--scheduler")
     quiet = bool(ctx.find_root().obj and ctx.find_root().obj.get("quiet")) or bool(ctx.obj and ctx.obj.get("quiet"))
     job = prepare_map(task, varies, out, overwrite, warm_start=not no_warm_start, keep_plans=keep_plans,
                       max_points=max_points, command=_command_line(ctx))
-    already = len(job.store.done())
+    already = len(job.store.done(job.grid))
     if already and not quiet:
         click.echo(f"map: resuming, {already} of {job.grid.size} points already done", err=True)
     outcome = run_map(job, workers, scheduler, ProgressLine(job.grid.size, already, quiet))

@@ -33,9 +33,10 @@ class Failure(click.ClickException):
 
 
 def library_errors(func):
-    """Turn wrenchplan errors into one-line click errors, never a traceback: input errors
-    exit 2, numerical/solver failures and unexpected exceptions exit 3 (``-v -v`` logs the
-    traceback of an unexpected one)."""
+    """Turn wrenchplan errors into one-line click errors, never a traceback: input errors and
+    a file that cannot be read or written (an ``OSError`` naming a path: permissions, a file
+    where a folder is due, a damaged NetCDF) exit 2, numerical/solver failures and unexpected
+    exceptions exit 3 (``-v -v`` logs the traceback of an unexpected one)."""
 
     @functools.wraps(func)
     def wrapper(*args, **kwargs):
@@ -52,6 +53,12 @@ def library_errors(func):
         except KeyboardInterrupt:
             click.echo("interrupted; no output written", err=True)
             sys.exit(130)
+        except OSError as exc:
+            if exc.filename is None:  # not about a path: a backend failure
+                log.debug("%s", traceback.format_exc())
+                raise Failure(f"internal error ({type(exc).__name__}): {exc}") from None
+            raise BadInput(f"{exc.filename}: {exc.strerror or exc} (cannot read or write it: check the path and "
+                           "its permissions)") from None
         except (click.ClickException, click.exceptions.Exit, SystemExit):
             raise
         except Exception as exc:  # a bug or a backend failure: say so in one line, exit 3

@@ -13,7 +13,7 @@ import tempfile
 from pathlib import Path
 from typing import Iterator, Mapping
 
-from ..errors import OutputExists
+from ..errors import InputError, OutputExists
 
 
 def _umask() -> int:
@@ -22,8 +22,22 @@ def _umask() -> int:
     return mask
 
 
+def check_replaceable(final: Path) -> None:
+    """Refuse an output folder that replacing would destroy more than the output: an empty
+    path, the current folder or a folder holding it, the file-system root."""
+    text = str(final)
+    if not text.strip() or not Path(text).name:
+        raise InputError("not a folder name an output can be written to", text or "''", "--out")
+    here, target = Path.cwd().resolve(), Path(final).resolve()
+    if target == Path(target.anchor) or here == target or target in here.parents:
+        raise InputError("refusing to write (and, with --overwrite, replace) the current folder or a "
+                         "folder that holds it; name a subfolder", final, "--out")
+
+
 def check_writable(final: Path, overwrite: bool) -> None:
-    """Refuse an existing output unless ``overwrite`` (before any work is done)."""
+    """Refuse an existing output unless ``overwrite``, and an output whose replacement would
+    remove the current folder (before any work is done)."""
+    check_replaceable(final)
     if final.exists() and not overwrite:
         raise OutputExists("output", final)
 

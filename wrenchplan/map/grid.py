@@ -107,9 +107,31 @@ def parse_vary(text: str) -> Tuple[str, float, float, float]:
     return key, start, stop, step
 
 
+def axis_count(start: float, stop: float, step: float) -> float:
+    """How many values ``START:STOP:STEP`` has (a float: ``inf`` when it overflows)."""
+    span = (stop - start) / step
+    return math.floor(span + 1e-9) + 1.0 if math.isfinite(span) else math.inf
+
+
 def axis_values(start: float, stop: float, step: float) -> Tuple[float, ...]:
-    n = int(math.floor((stop - start) / step + 1e-9)) + 1
+    n = int(axis_count(start, stop, step))
     return tuple(float(round(start + k * step, 12)) for k in range(n))
+
+
+def element_of(mapping: Mapping, key: str) -> tuple:
+    """What a dotted key points at, as a path of mapping keys and list indices with negative
+    indices and ``x``/``y``/``z`` resolved: ``task.position.2``, ``task.position.z`` and
+    ``task.position.-1`` are one element (``check_key`` has passed)."""
+    if key == SCALE_KEY:
+        return (key,)
+    node, path = mapping, []
+    for part in _split(key):
+        i = _index(node, part)
+        if isinstance(node, list):
+            i %= len(node)
+        path.append(i)
+        node = node[i]
+    return tuple(path)
 
 
 def _split(key: str) -> list:
@@ -189,17 +211,23 @@ def build_grid(mapping: Mapping, varies: Sequence[str], file=None, max_points: i
     """Parse the ``--vary`` options against the task mapping (keys checked, size limited)."""
     if not varies:
         raise InputError("give at least one --vary KEY=START:STOP:STEP")
-    axes = []
+    axes, counts, elements = [], [], {}
     for text in varies:
         key, start, stop, step = parse_vary(text)
-        if any(a.key == key for a in axes):
-            raise InputError("varied twice", key=key)
         check_key(mapping, key, file)
+        element = element_of(mapping, key)
+        if element in elements:
+            same = "" if elements[element] == key else f" (as '{elements[element]}')"
+            raise InputError(f"varied twice{same}", key=key)
+        elements[element] = key
+        counts.append((key, axis_count(start, stop, step)))
+    size = math.prod(n for _, n in counts)
+    if size > max_points:  # before the values are made: a tiny STEP would take for ever
+        shape = " x ".join(f"{n:.0f}" if math.isfinite(n) else "inf" for _, n in counts)
+        big = max(counts, key=lambda c: c[1])[0]
+        raise InputError(f"grid of {size:.0f} points ({shape}) is over --max-points {max_points}; "
+                         f"use a larger STEP", key=big)
+    for text in varies:
+        key, start, stop, step = parse_vary(text)
         axes.append(Axis(key, axis_values(start, stop, step)))
-    grid = Grid(tuple(axes))
-    if grid.size > max_points:
-        big = max(axes, key=lambda a: len(a.values))
-        shape = " x ".join(str(n) for n in grid.shape)
-        raise InputError(f"grid of {grid.size} points ({shape}) is over --max-points {max_points}; "
-                         f"use a larger STEP", key=big.key)
-    return grid
+    return Grid(tuple(axes))

@@ -116,8 +116,8 @@ def run_map(job: MapJob, workers: Optional[int] = None, scheduler: Optional[str]
     model is not the map's (:class:`~wrenchplan.map.point.ModelMismatch`) stops the map with an
     :class:`InputError`; the finished points stay in the folder for a rerun."""
     t0 = time.perf_counter()
-    records = job.store.done()
     grid = job.grid
+    records = job.store.done(grid)
     todo = [i for i in grid.points() if i not in records]
     run_id = uuid.uuid4().hex[:12]
     plans = str(job.store.plans_dir) if job.keep_plans else None
@@ -139,7 +139,11 @@ def run_map(job: MapJob, workers: Optional[int] = None, scheduler: Optional[str]
             on_progress(rec, len(records), grid.size, _counts(records))
 
     interrupted, restarts = False, 0
-    engine = make_engine(workers, scheduler) if todo else None
+    try:
+        engine = make_engine(workers, scheduler) if todo else None
+    except BaseException:
+        job.store.discard_if_new()
+        raise
     try:
         if todo:
             run_points(engine, todo, make_job, on_result, grid.parent if job.warm_start else None)

@@ -21,9 +21,10 @@ import json
 import logging
 import shutil
 from pathlib import Path
+from typing import Optional
 
 from ..errors import InputError
-from ..io.atomic import write_text_atomic
+from ..io.atomic import check_replaceable, write_text_atomic
 from ..io.results import dumps
 
 log = logging.getLogger("wrenchplan")
@@ -64,11 +65,51 @@ def _same(old: dict, new: dict) -> list:
     return [_IDENTITY[k] for k in keys if old.get(k) != new.get(k)]
 
 
+def _number(x, none: bool = True) -> bool:
+    return (none and x is None) or (isinstance(x, (int, float)) and not isinstance(x, bool))
+
+
+def record_problem(rec, stem: str, grid=None) -> Optional[str]:
+    """Why ``rec`` (read from ``points/<stem>.json``) is not a point record of ``grid``'s map,
+    or ``None``: the fields that go into ``map.nc`` must have their types."""
+    from .point import STATUSES
+
+    if not isinstance(rec, dict):
+        return "not a point record (unreadable or not a JSON object)"
+    i = rec.get("index")
+    if not _number(i, none=False) or isinstance(i, float) or str(i) != stem:
+        return "its index is not its file's number"
+    if grid is not None and not 0 <= i < grid.size:
+        return f"index {i} is outside this map's {grid.size} points"
+    if rec.get("status") not in STATUSES:
+        return f"status {rec.get('status')!r} is not one of {', '.join(STATUSES)}"
+    if rec["status"] in ("feasible", "infeasible") and not _number(rec.get("min_slack"), none=False):
+        return "a solved point without a numeric min_slack"
+    if not all(_number(rec.get(k)) for k in ("min_slack", "solve_time", "wall_time", "binding_vertex")):
+        return "a numeric field is not a number"
+    for k in ("q", "K_a_diag", "f_c", "contact_point"):
+        v = rec.get(k)
+        if v is not None and not (isinstance(v, list) and all(_number(x, none=False) for x in v)):
+            return f"{k} is not a list of numbers"
+    kinds = rec.get("min_slack_by_kind")
+    if kinds is not None and not (isinstance(kinds, dict) and all(_number(v) for v in kinds.values())):
+        return "min_slack_by_kind is not a mapping of numbers"
+    point = rec.get("point")
+    if grid is not None and point is not None:
+        want = grid.overrides(i)
+        if not isinstance(point, dict) or set(point) != set(want) or not all(
+                _number(point[k], none=False) and abs(point[k] - want[k]) <= 1e-9 * max(1.0, abs(want[k])) for k in want):
+            return f"it is the point {point} of another grid (this map's point {i} is {want})"
+    return None
+
+
 class MapStore:
     """The per-point results of one map folder."""
 
     def __init__(self, folder: Path) -> None:
         self.folder = Path(folder)
+        self.created = False
+        self._warned: set = set()
         self.points_dir = self.folder / "points"
         self.plans_dir = self.folder / "plans"
 
@@ -76,6 +117,7 @@ class MapStore:
     def open(cls, folder: Path, meta: dict, overwrite: bool = False) -> "MapStore":
         """Create ``folder``, or reopen it to resume the same map; refuse anything else."""
         folder = Path(folder)
+        check_replaceable(folder)  # --out '' or . with --overwrite would remove the current folder
         man = folder / MANIFEST
         if folder.exists() and overwrite:
             shutil.rmtree(folder) if folder.is_dir() else folder.unlink()
@@ -83,6 +125,8 @@ class MapStore:
             try:
                 old = json.loads(man.read_text(encoding="utf-8"))
             except (OSError, ValueError):
+                old = None
+            if not isinstance(old, dict):
                 raise InputError("unreadable map manifest; overwrite the map to start afresh", man) from None
             diff = _same(old, meta)
             if diff:
@@ -94,21 +138,37 @@ class MapStore:
         elif folder.exists() and (not folder.is_dir() or any(folder.iterdir())):
             raise InputError("output exists and is not a map folder; pass --overwrite to replace it", folder)
         store = cls(folder)
+        store.created = not folder.exists()  # a new folder: removed again if the map cannot start
         store.points_dir.mkdir(parents=True, exist_ok=True)
         if not man.is_file():
             write_text_atomic(man, dumps(meta))
         return store
 
-    def done(self) -> dict:
-        """``{index: record}`` of the points already finished."""
+    def done(self, grid=None) -> dict:
+        """``{index: record}`` of the points already finished. A file that is not a record of
+        this map's grid (unreadable, damaged, another map's, an index outside ``grid``) is
+        left out with a warning: the point is solved again."""
         out = {}
-        for path in self.points_dir.glob("*.json"):
+        for path in sorted(self.points_dir.glob("*.json")):
             try:
                 rec = json.loads(path.read_text(encoding="utf-8"))
-                out[int(rec["index"])] = rec
-            except (OSError, ValueError, KeyError):
-                continue  # a foreign file; the point is solved again
+            except (OSError, ValueError):
+                rec = None
+            problem = record_problem(rec, path.stem, grid)
+            if problem is not None:
+                if path not in self._warned:  # once per file (the CLI and run_map both ask)
+                    self._warned.add(path)
+                    log.warning("%s: %s; the point is solved again", path, problem)
+                continue
+            out[rec["index"]] = rec
         return out
+
+    def discard_if_new(self) -> None:
+        """Remove the folder again when this run created it and no point is in it yet (an
+        engine that could not start leaves nothing behind, so a corrected command is not
+        refused as another map)."""
+        if self.created and not any(self.points_dir.glob("*.json")):
+            shutil.rmtree(self.folder, ignore_errors=True)
 
     def write(self, record: dict) -> None:
         write_text_atomic(self.points_dir / f"{int(record['index'])}.json", dumps(record))

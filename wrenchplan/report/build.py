@@ -221,6 +221,9 @@ def build_report(folder: Path, out: Optional[Path] = None, overwrite: bool = Fal
     """
     folder = Path(folder)
     out = folder if out is None else Path(out)
+    if (folder / "grid.json").is_file() and not (folder / "map.nc").is_file():
+        raise InputError("a map folder without its map.nc (rerun the same `wrenchplan map` command: it resumes and "
+                         "writes it)", folder / "map.nc")
     is_map = _is_map_folder(folder)
     stored = None if is_map else load_plan(folder)
     found = existing_outputs(out)

@@ -10,6 +10,7 @@ from typing import List
 
 import numpy as np
 
+from ..errors import InputError
 from . import Block, Bullets, Heading, Paragraph, Table, to_figure
 
 
@@ -31,11 +32,17 @@ def map_blocks(folder: Path) -> List[Block]:
     from ..map.dataset import CODES, NOT_COMPUTED, open_map
     from ..map.figures import figure_map_1d, figure_map_2d
 
-    ds = open_map(Path(folder) / "map.nc")
-    status = np.asarray(ds["status"].values).ravel()
+    path = Path(folder) / "map.nc"
+    ds = open_map(path)
     names = {k: n for n, k in CODES.items()}
     names[NOT_COMPUTED] = "not computed"
-    counts = Counter(names[int(s)] for s in status)
+    try:
+        status = np.asarray(ds["status"].values).ravel()
+        counts = Counter(names[int(s)] for s in status)
+        for var in ("min_slack", "binding_constraint", "solve_time"):
+            ds[var]
+    except (KeyError, ValueError, TypeError) as exc:
+        raise InputError(f"not a map written by wrenchplan map ({type(exc).__name__}: {exc})", path) from None
     slack = np.asarray(ds["min_slack"].values, dtype=float)
     finite = slack[np.isfinite(slack)]
     feasible = status == CODES["feasible"]
