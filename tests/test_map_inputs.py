@@ -100,3 +100,8 @@ def test_a_cone_whose_ring_is_not_beyond_the_nominal_force_is_refused(own_task, 
     own_task.write_text(text[:start] + cone + text[end:])
     res = run("solve", own_task, "--out", "s")
     assert res.exit_code == 2 and "max_push" in res.output and "must exceed the nominal force" in res.output, res.output
+
+
+def test_a_first_point_made_bad_by_the_grid_names_the_varied_value(own_task):
+    res = run("map", own_task, "--vary", "wrench_set.scale=0:1:1", "--workers", "1", "--out", "m")
+    assert res.exit_code == 2 and "(at the first grid point, wrench_set.scale=0)" in res.output, res.output

@@ -71,7 +71,11 @@ def prepare_map(task_path, varies: Sequence[str], out, overwrite: bool = False, 
     task_path = Path(task_path).resolve()
     mapping = load_mapping(task_path)
     grid = build_grid(mapping, varies, task_path, max_points)
-    task = task_from_mapping(apply_overrides(mapping, grid.overrides(0)), task_path)
+    try:
+        task = task_from_mapping(apply_overrides(mapping, grid.overrides(0)), task_path)
+    except InputError as exc:  # the file may be fine: say which varied values made it bad
+        at = ", ".join(f"{k}={v:g}" for k, v in grid.overrides(0).items())
+        raise InputError(f"{exc.reason} (at the first grid point, {at})", exc.file, exc.key, exc.choices) from None
     model = RobotModel(read_robot_spec(task.robot_file))
     task_text = task_path.read_text(encoding="utf-8")
     robot_text = Path(task.robot_file).read_text(encoding="utf-8")
