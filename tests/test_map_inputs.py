@@ -105,3 +105,11 @@ def test_a_cone_whose_ring_is_not_beyond_the_nominal_force_is_refused(own_task, 
 def test_a_first_point_made_bad_by_the_grid_names_the_varied_value(own_task):
     res = run("map", own_task, "--vary", "wrench_set.scale=0:1:1", "--workers", "1", "--out", "m")
     assert res.exit_code == 2 and "(at the first grid point, wrench_set.scale=0)" in res.output, res.output
+
+
+def test_quiet_before_the_command_silences_the_map_progress(own_task):
+    """The subcommand's own -q/-v options (absent) used to reset the root's -q."""
+    res = CliRunner().invoke(cli, ["-q", "map", str(own_task), *VARY, "--workers", "1", "--out", "m"])
+    assert res.exit_code == 0 and "map: 1/2 points" not in res.stderr, res.stderr
+    res = CliRunner().invoke(cli, ["map", str(own_task), *VARY, "--workers", "1", "--out", "m2"])
+    assert "map: 1/2 points" in res.stderr  # and without -q it shows

@@ -97,8 +97,9 @@ class _StderrHandler(logging.StreamHandler):
 
 
 def _verbosity_callback(ctx, param, value):
-    obj = ctx.ensure_object(dict)
-    obj[param.name] = value
+    obj = ctx.ensure_object(dict)  # the root's dict: an absent option must not undo `wrenchplan -q CMD`
+    if value:
+        obj[param.name] = value
     if param.name == "quiet" and value:
         set_verbosity(0, True)
     elif param.name == "verbose" and value:
