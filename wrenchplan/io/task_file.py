@@ -61,7 +61,7 @@ def _wrench_set(sec: Section, rows: int):
             raise sec.error("type", "a cone set is for a force task space (task.space: force)")
         facets = sec.number("facets", 8, integer=True, low=3)
         nominal, axis, push = sec.array("nominal", vec), sec.array("axis", (3,), unit=True), sec.number("max_push")
-        along = float(nominal @ (axis / np.linalg.norm(axis)))
+        along = float(nominal @ axis)  # ``unit=True``: axis is normalised
         if not push > along:  # the ring must lie beyond f_e* along the axis: a push, not a pull
             raise sec.error("max_push", f"must exceed the nominal force along the axis ({along:g} N), got {push:g} N")
         result = ws.cone_set(nominal, axis, push, sec.number("tangential", positive=True), facets)

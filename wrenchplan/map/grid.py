@@ -211,9 +211,9 @@ def build_grid(mapping: Mapping, varies: Sequence[str], file=None, max_points: i
     """Parse the ``--vary`` options against the task mapping (keys checked, size limited)."""
     if not varies:
         raise InputError("give at least one --vary KEY=START:STOP:STEP")
-    axes, counts, elements = [], [], {}
-    for text in varies:
-        key, start, stop, step = parse_vary(text)
+    parsed = [parse_vary(text) for text in varies]
+    counts, elements = [], {}
+    for key, start, stop, step in parsed:
         check_key(mapping, key, file)
         element = element_of(mapping, key)
         if element in elements:
@@ -227,7 +227,4 @@ def build_grid(mapping: Mapping, varies: Sequence[str], file=None, max_points: i
         big = max(counts, key=lambda c: c[1])[0]
         raise InputError(f"grid of {size:.0f} points ({shape}) is over --max-points {max_points}; "
                          f"use a larger STEP", key=big)
-    for text in varies:
-        key, start, stop, step = parse_vary(text)
-        axes.append(Axis(key, axis_values(start, stop, step)))
-    return Grid(tuple(axes))
+    return Grid(tuple(Axis(key, axis_values(start, stop, step)) for key, start, stop, step in parsed))

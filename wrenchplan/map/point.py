@@ -165,7 +165,7 @@ def solve_point(job: dict) -> dict:
             if plan is None or _better(cold, plan):
                 plan, out["warm"] = cold, ("cold" if plan is None and warm is None else "cold-fallback")
         out.update(plan_record(plan), evaluations_spent=spent)
-        if job.get("plans_dir"):
+        if keep:
             from ..api import write_solution
 
             write_solution(plan, Path(job["plans_dir"]) / str(job["index"]), overwrite=True)

@@ -66,12 +66,6 @@ def _vec_text(value, unit: str, per_row: Optional[Sequence[str]] = None) -> str:
     return "[" + "; ".join(f"{x:.3g}" for x in arr) + f"] {unit}"
 
 
-def grouped_min(rows, unit_of: Mapping) -> List[tuple]:
-    """``[(label, min slack, unit)]`` over ``rows`` (``{constraint name: slack}`` each), per
-    constraint group (:func:`~wrenchplan.slack_groups.min_over_rows`)."""
-    return min_over_rows(rows, unit_of)
-
-
 def groups_text(groups) -> str:
     """``torque 1.234 N m, contact 5.678 N``."""
     return ", ".join(f"{label} {slack_text(v, u)}" for label, v, u in groups)
@@ -93,7 +87,7 @@ def nonlinear_by_kind(part: Mapping, record: Optional[Mapping], unit_of: Mapping
     if points:
         cons = (record or {}).get("constraints") or {}
         units = dict(zip(cons.get("names", ()), cons.get("units", ()))) or dict(unit_of)
-        return grouped_min((p.get("slacks") for p in points), units)
+        return min_over_rows((p.get("slacks") for p in points), units)
     if isinstance(part.get("min_slack_by_kind"), Mapping):
         return [(k, v, "") for k, v in sorted(part["min_slack_by_kind"].items())]
     return []
@@ -155,7 +149,7 @@ def verdict_banner(verdict, verification: Optional[Mapping], units: Mapping, cha
     ``record``: ``solution.json`` (its per-vertex slacks give the minimum per kind and unit)."""
     b = verdict.binding
     unit_of = constraint_units(record)
-    groups = grouped_min((v.get("slacks") for v in (record or {}).get("check", {}).get("vertices", [])), unit_of)
+    groups = min_over_rows((v.get("slacks") for v in (record or {}).get("check", {}).get("vertices", [])), unit_of)
     per_kind = groups_text(groups) if groups else by_kind_text(verdict.min_slack_by_kind, units)
     lines = [f"linear check: min slack {slack_text(verdict.min_slack, b.get('unit', ''))}, binding {b.get('constraint')} "
              f"at vertex {b.get('vertex')} ({b.get('kind')})" + (f"; per kind: {per_kind}" if per_kind else "")]

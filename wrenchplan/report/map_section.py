@@ -36,13 +36,14 @@ def map_blocks(folder: Path) -> List[Block]:
     ds = open_map(path)
     names = {k: n for n, k in CODES.items()}
     names[NOT_COMPUTED] = "not computed"
-    try:
-        status = np.asarray(ds["status"].values).ravel()
-        counts = Counter(names[int(s)] for s in status)
-        for var in ("min_slack", "binding_constraint", "solve_time"):
-            ds[var]
-    except (KeyError, ValueError, TypeError) as exc:
-        raise InputError(f"not a map written by wrenchplan map ({type(exc).__name__}: {exc})", path) from None
+    missing = [v for v in ("status", "min_slack", "binding_constraint", "solve_time") if v not in ds]
+    if missing:
+        raise InputError(f"not a map written by wrenchplan map (no variable {', '.join(missing)})", path)
+    status = np.asarray(ds["status"].values).ravel()
+    unknown = sorted({int(s) for s in status} - set(names))
+    if unknown:
+        raise InputError(f"not a map written by wrenchplan map (status codes {unknown})", path)
+    counts = Counter(names[int(s)] for s in status)
     slack = np.asarray(ds["min_slack"].values, dtype=float)
     finite = slack[np.isfinite(slack)]
     feasible = status == CODES["feasible"]
