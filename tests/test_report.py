@@ -22,6 +22,7 @@ import pytest
 import yaml
 from click.testing import CliRunner
 
+from wrenchplan.io.ownership import MARKER
 from wrenchplan.cli.main import cli
 from wrenchplan.io.solution_file import write_plan
 from wrenchplan.algorithm import solve_file
@@ -209,7 +210,7 @@ def test_report_files_and_figures_exist(report):
     os.umask(mask)
     assert (out / "report.html").stat().st_mode & 0o777 == 0o666 & ~mask  # the umask, not 0600
     assert (out / "figures").stat().st_mode & 0o777 == 0o777 & ~mask
-    assert not [p for p in out.iterdir() if p.name.startswith(".")]  # no staging folder left behind
+    assert [p.name for p in out.iterdir() if p.name.startswith(".")] == [MARKER]  # no staging folder left behind
 
 
 def test_tables_hold_solution_numbers(report):

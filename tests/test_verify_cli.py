@@ -12,6 +12,7 @@ import pytest
 import yaml
 from click.testing import CliRunner
 
+from wrenchplan.io.ownership import MARKER
 from wrenchplan.api import load_task
 from wrenchplan.cli.main import cli
 from wrenchplan.contacts import UnilateralContact
@@ -93,7 +94,7 @@ def test_simulate_writes_time_series_figures_and_summary(plan, tmp_path):
     assert npz["t"][-1] == pytest.approx(sim["simulated_time_s"] - 1e-3, abs=0.011)
     for png in ("tracking.png", "contact.png", "torques.png", "base.png"):
         assert (out / png).stat().st_size > 1000
-    assert sorted(data["files"]) == sorted(p.name for p in out.iterdir())
+    assert sorted(data["files"]) == sorted(p.name for p in out.iterdir() if p.name != MARKER)
 
 
 def test_refuses_to_overwrite(plan):

@@ -13,6 +13,7 @@ import traceback
 
 import click
 
+from ..io.atomic import WRITTEN, begin_command
 from ..progress import PROGRESS
 from ..errors import InputError, NumericalError, OutputExists, SolverError, WrenchplanError
 
@@ -40,6 +41,7 @@ def library_errors(func):
 
     @functools.wraps(func)
     def wrapper(*args, **kwargs):
+        begin_command()
         try:
             return func(*args, **kwargs)
         except OutputExists as exc:
@@ -51,7 +53,7 @@ def library_errors(func):
         except WrenchplanError as exc:
             raise BadInput(str(exc)) from None
         except KeyboardInterrupt:
-            click.echo("interrupted; no output written", err=True)
+            click.echo(interrupted_message(), err=True)
             sys.exit(130)
         except OSError as exc:
             if exc.filename is None:  # not about a path: a backend failure
@@ -66,6 +68,15 @@ def library_errors(func):
             raise Failure(f"internal error ({type(exc).__name__}): {exc}") from None
 
     return wrapper
+
+
+def interrupted_message() -> str:
+    """What Ctrl-C leaves: the outputs moved into place before it (``solve --verify``
+    interrupted in the verification keeps the plan), or nothing."""
+    if not WRITTEN:
+        return "interrupted; no output written"
+    return ("interrupted; written before the interrupt (complete): " + ", ".join(map(str, WRITTEN))
+            + "; the step that was running wrote nothing")
 
 
 def set_verbosity(verbose: int, quiet: bool) -> None:

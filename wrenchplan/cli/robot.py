@@ -87,7 +87,7 @@ def robot(spec, out, overwrite, as_json, exaggerate):
     robot.urdf (the composed model, locked joints fixed) and robot.json.
     Exit code 0, or 2 with the file and key on bad input.
     """
-    from ..io.atomic import atomic_output_dir, check_writable
+    from ..io.atomic import atomic_output_dir, check_writable, default_out
     from ..io.results import dumps
     from ..io.robot_file import read_robot_spec
     from ..model import RobotModel
@@ -95,7 +95,7 @@ def robot(spec, out, overwrite, as_json, exaggerate):
     from ..robot_build.summary import summarize
 
     model = RobotModel(read_robot_spec(Path(spec)))
-    out_dir = Path(out) if out is not None else Path("reports") / f"robot_{model.spec.name}"
+    out_dir = Path(out) if out is not None else default_out("reports", f"robot_{model.spec.name}")
     check_writable(out_dir, overwrite)
     summary = summarize(model)
     q0 = model.neutral()

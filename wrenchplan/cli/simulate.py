@@ -8,7 +8,7 @@ from pathlib import Path
 
 import click
 
-from ..io.atomic import atomic_output_dir, check_writable
+from ..io.atomic import atomic_output_dir, check_writable, default_out
 from ..io.robot_file import read_robot_spec
 from ..io.scenario_file import read_scenario
 from .options import json_option, library_errors, out_option, overwrite_option
@@ -36,7 +36,7 @@ def simulate(scenario, out, overwrite, as_json):
     from ..mast.scenarios import run_scenario
 
     spec = read_scenario(Path(scenario))
-    final = Path(out) if out is not None else Path("runs") / spec.name
+    final = Path(out) if out is not None else default_out("runs", spec.name)
     check_writable(final, overwrite)
     robot = MastRobot(read_robot_spec(Path(spec.robot)))
     log.info("simulating %s: %s for %.1f s", spec.name, ", ".join(spec.controllers), spec.duration)

@@ -33,14 +33,14 @@ def solve(task, out, overwrite, as_json, with_report, with_verify, formats):
     its verification failed, 2: bad input, 3: numerical or internal failure.
     """
     from ..api import build_report, load_task, verify, write_solution, write_verification
-    from ..io.atomic import check_writable
+    from ..io.atomic import check_writable, default_out
     from ..progress import progress
     from ..io.results import dumps
     from ..algorithm import solve_task
     from .format import plan_table
 
     task_spec, model = load_task(Path(task))
-    out_dir = Path(out) if out is not None else Path("reports") / task_spec.name
+    out_dir = Path(out) if out is not None else default_out("reports", task_spec.name)
     check_writable(out_dir, overwrite)
     plan = solve_task(task_spec, model)
     record = write_solution(plan, out_dir, overwrite=overwrite, formats=formats, report=with_report and not with_verify)

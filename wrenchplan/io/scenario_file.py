@@ -115,7 +115,7 @@ def read_scenario(path: Path) -> ScenarioSpec:
         if p.start >= duration:
             raise InputError(f"starts after the end of the simulation ({duration} s)", path, f"disturbance[{k}].start")
     return ScenarioSpec(
-        name=sec.string("name", path.stem), robot=str(robot), duration=duration, dt=dt,
+        name=sec.label("name"), robot=str(robot), duration=duration, dt=dt,
         controllers=tuple(controllers), trajectory=_trajectory(sec.section("trajectory", {})), pushes=pushes,
         stage=tuple(float(x) for x in init.array("stage", (2,), [0.0, 0.0])),
         left_arm=tuple(float(x) for x in init.array("left_arm", (7,), list(ARM_POSTURE))),

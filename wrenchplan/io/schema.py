@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from pathlib import Path
 from typing import Any, Iterable, Mapping, Optional
 
@@ -11,6 +12,24 @@ import numpy as np
 import yaml
 
 from ..errors import InputError
+
+
+LABEL_RULE = ("1-64 characters from A-Z a-z 0-9 _ - . +, starting with a letter or a digit "
+              "(a name is a label and the name of its default output folder, never a path)")
+_LABEL = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.+-]*")
+
+
+def is_label(text: str, limit: int = 64) -> bool:
+    """Whether ``text`` is a safe name: one path component of :data:`LABEL_RULE`'s characters
+    (no ``/``, no ``..``, not empty, not hidden, not absolute), at most ``limit`` long."""
+    return isinstance(text, str) and len(text) <= limit and _LABEL.fullmatch(text) is not None
+
+
+def label_from_stem(stem: str) -> str:
+    """A safe name made from a file's stem (the default when a file has no ``name:``):
+    characters outside the rule become ``_``, leading dots and dashes go, at most 64."""
+    text = re.sub(r"[^A-Za-z0-9_.+-]", "_", stem).lstrip("._-+")[:64]
+    return text if is_label(text) else "unnamed"
 
 
 def load_mapping(path: Path) -> dict:
@@ -71,6 +90,16 @@ class Section:
             raise self.error(name, f"must be a string, got {value!r}")
         if choices is not None and value not in choices:
             raise self.error(name, f"'{value}' is not valid", choices)
+        return value
+
+    def label(self, name: str = "name") -> str:
+        """A name that labels outputs (task, scenario, robot): :func:`is_label` or an error
+        naming the file and the key; without the key, a safe name from the file's stem."""
+        if not self.has(name):
+            return label_from_stem(Path(self.file).stem)
+        value = self.string(name)
+        if not is_label(value):
+            raise self.error(name, f"{value!r} is not a valid name: use {LABEL_RULE}")
         return value
 
     def number(self, name: str, default: Any = ..., low: Optional[float] = None, positive: bool = False, integer: bool = False) -> float:

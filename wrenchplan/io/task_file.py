@@ -181,7 +181,7 @@ def task_from_mapping(data: dict, path: Path) -> TaskSpec:
                       m.number("clearance", Margins.clearance, low=0))
     position = t.array("position", (3,))
     return TaskSpec(
-        name=sec.string("name", path.stem), robot_file=robot, position=position,
+        name=sec.label("name"), robot_file=robot, position=position,
         orientation=_orientation(t), task_rows=rows, wrench_set=wset, surface=surface,
         contact=_contact(sec.section("contact"), surface), margins=margins,
         solver=_solver(sec.section("solver", {})), contact_point=cp, source=str(path),

@@ -38,7 +38,7 @@ class LocalEngine:
         self._pool = self._new_pool()
 
     def _new_pool(self) -> cf.ProcessPoolExecutor:
-        return cf.ProcessPoolExecutor(max_workers=self.workers, initializer=init_worker)
+        return cf.ProcessPoolExecutor(max_workers=self.workers, initializer=init_worker, initargs=(os.getpid(),))
 
     @property
     def capacity(self) -> int:

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import logging
 import os
+import threading
 import time
 from pathlib import Path
 from typing import Optional
@@ -43,10 +44,21 @@ def pin_threads() -> None:
         os.environ.setdefault(var, "1")
 
 
-def init_worker() -> None:
-    """Process-pool initializer: one thread, no per-stage progress lines from workers."""
+def _watch_parent(parent: int, period: float) -> None:
+    while os.getppid() == parent:
+        time.sleep(period)
+    os._exit(1)  # the map's process is gone (SIGKILL, OOM): nobody will collect this worker's results
+
+
+def init_worker(parent: Optional[int] = None, period: float = 0.5) -> None:
+    """Process-pool initializer: one thread, no per-stage progress lines from workers; given
+    the map's pid ``parent``, the worker ends itself within ``period`` seconds of the map's
+    process dying (a watchdog thread: a parent-death signal would follow the pool's thread)."""
     pin_threads()
     logging.getLogger("wrenchplan").setLevel(logging.WARNING)
+    if parent is not None:
+        threading.Thread(target=_watch_parent, args=(parent, period), daemon=True,
+                         name="wrenchplan-parent-watch").start()
 
 
 def cached_model(robot_file: Path, digest: Optional[str] = None):

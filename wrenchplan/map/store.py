@@ -24,12 +24,19 @@ from pathlib import Path
 from typing import Optional
 
 from ..errors import InputError
-from ..io.atomic import check_replaceable, write_text_atomic
+from ..io.atomic import check_replaceable, check_writable, resolve_out, write_text_atomic
+from ..io.ownership import mark
 from ..io.results import dumps
 
 log = logging.getLogger("wrenchplan")
 FORMAT = "wrenchplan-map/1"
 MANIFEST = "grid.json"
+#: what a map folder holds (glob patterns of its entries; leftovers of an interrupted atomic write
+#: start with a dot): the folder's ownership marker names them, and a map folder written before
+#: markers existed is recognised by them
+LAYOUT = ("grid.json", ".grid.json.*", "points", "points/*.json", "points/.*", "plans", "plans/*",
+          "map.nc", ".map.nc.*", "map.png", ".map.png.*", "report.html", "report.md", "scene.glb", "figures",
+          "figures/*", ".wrenchplan-stage-*")
 
 
 def sha256(text: str) -> str:
@@ -116,11 +123,12 @@ class MapStore:
     @classmethod
     def open(cls, folder: Path, meta: dict, overwrite: bool = False) -> "MapStore":
         """Create ``folder``, or reopen it to resume the same map; refuse anything else."""
-        folder = Path(folder)
         check_replaceable(folder)  # --out '' or . with --overwrite would remove the current folder
+        folder = resolve_out(folder)  # the path checked is the path written
         man = folder / MANIFEST
         if folder.exists() and overwrite:
-            shutil.rmtree(folder) if folder.is_dir() else folder.unlink()
+            check_writable(folder, True, "the map folder", layout=LAYOUT)  # only a folder wrenchplan wrote
+            shutil.rmtree(folder)
         elif man.is_file():
             try:
                 old = json.loads(man.read_text(encoding="utf-8"))
@@ -136,12 +144,14 @@ class MapStore:
                 log.warning("%s: map written by an earlier wrenchplan: the robot model (URDF) of its finished "
                             "points cannot be checked; resuming on the robot spec's hash alone", man)
         elif folder.exists() and (not folder.is_dir() or any(folder.iterdir())):
-            raise InputError("output exists and is not a map folder; pass --overwrite to replace it", folder)
+            raise InputError("output exists and is not a map folder; a map starts in a new or empty folder, resumes "
+                             "its own, or (--overwrite) replaces a folder wrenchplan wrote", folder, "--out")
         store = cls(folder)
         store.created = not folder.exists()  # a new folder: removed again if the map cannot start
         store.points_dir.mkdir(parents=True, exist_ok=True)
         if not man.is_file():
             write_text_atomic(man, dumps(meta))
+        mark(folder, "map", LAYOUT, listing=False)  # a resumed folder's other entries stay foreign
         return store
 
     def done(self, grid=None) -> dict:
