@@ -101,7 +101,7 @@ def test_ctrl_c_on_the_client_stops_the_command_on_the_server(server, tmp_path):
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err
-    assert "interrupted; no output written" in err
+    assert f"interrupted; written before the interrupt (complete): {out};" in err and "Traceback" not in err
     assert (out / "solution.json").exists() and not (out / "verify").exists()  # as a local Ctrl-C leaves it
     after = wrenchplan(["-q", "solve", TINY_TASK, "--out", tmp_path / "next"], server=server)
     assert after.returncode == 0, after.stderr  # the server serves on

@@ -137,7 +137,10 @@ def delegate(argv: List[str], environ=os.environ, fp: Optional[str] = None) -> O
         except KeyboardInterrupt:
             _note("interrupted while waiting for the server; nothing ran")
             return 130
-        if kind != "ready":
+        except (OSError, EOFError) as exc:  # it stopped, or dropped this request: nothing ran there
+            _note(f"the server at {folder} closed the connection ({type(exc).__name__}: {exc}); running here")
+            return None
+        if kind != "ready":  # "stale" or "refused", and why
             _note(f"{value}; running here")
             return None
         return _relay(conn)

@@ -4,7 +4,8 @@ The server imports the numerical stack once, listens on a Unix socket in a priva
 (mode 0700, with a random key for the handshake of :mod:`multiprocessing.connection`) and
 runs one request at a time exactly as a fresh ``wrenchplan`` process would: in the client's
 working folder, with its environment and umask, warnings reset, and the output sent back as
-it is written. Clients are :mod:`wrenchplan.cli.client` (``$WRENCHPLAN_SERVER``).
+it is written. Clients are :mod:`wrenchplan.cli.client` (``$WRENCHPLAN_SERVER``); the
+handshake and the request, bounded in time and checked, are :mod:`wrenchplan.cli.server_gate`.
 """
 
 from __future__ import annotations
@@ -78,9 +79,9 @@ class _Busy:
         try:
             if not conn.poll(0):
                 return  # writable again, not a message
-            conn.recv()
-        except (EOFError, OSError):
-            pass  # the client is gone
+            conn.recv_bytes(1 << 16)  # whatever it says (garbage too) means: stop
+        except Exception:
+            pass  # the client is gone, or said something too long: stop as well
         cls.conn = None
         raise KeyboardInterrupt("interrupted by the client")
 
@@ -131,12 +132,8 @@ def run_request(request: dict, out, err) -> int:
     return code
 
 
-def _handle(conn, own: str) -> None:
-    request = conn.recv()
-    if request.get("fingerprint") != own:
-        conn.send(("stale", f"the server (pid {os.getpid()}) runs other wrenchplan code than this client; "
-                            "restart it"))
-        return
+def _handle(conn, request: dict) -> None:
+    """Run a checked request (:func:`wrenchplan.cli.server_gate.check`) for its client."""
     conn.send(("ready", os.getpid()))
     try:
         _Busy.conn = conn
@@ -183,8 +180,8 @@ def serve(folder):
     """Keep the numerical stack imported and run solve, check-polytope, verify, report, robot,
     simulate and modes for clients that set WRENCHPLAN_SERVER (one at a time). Ctrl-C stops it."""
     import importlib
-    from multiprocessing import AuthenticationError
-    from multiprocessing.connection import Listener
+
+    from .server_gate import Gate
 
     path = Path(folder).expanduser() if folder else default_folder()
     _private_folder(path)
@@ -199,7 +196,7 @@ def serve(folder):
     with os.fdopen(fd, "wb") as f:
         f.write(key)
     try:
-        listener = Listener(str(path / SOCKET), family="AF_UNIX", authkey=key)
+        gate = Gate(str(path / SOCKET), key, own)
     except OSError as exc:  # e.g. a socket path over the 107 bytes AF_UNIX allows
         (path / KEY).unlink(missing_ok=True)
         os.close(lock)
@@ -209,20 +206,20 @@ def serve(folder):
     signal.signal(signal.SIGTERM, _Busy.stop)
     click.echo(f"wrenchplan server (pid {os.getpid()}) at {path}; clients: WRENCHPLAN_SERVER={path}", err=True)
     try:
-        while True:
-            try:
-                conn = listener.accept()
-            except (AuthenticationError, EOFError, ConnectionError):  # a failed handshake: keep serving
-                continue
+        while not _Busy.stopping:
+            conn, request = gate.next()
             with conn:
-                with contextlib.suppress(OSError, EOFError):
-                    _handle(conn, own)
-            if _Busy.stopping:
-                break
+                try:
+                    _handle(conn, request)
+                except KeyboardInterrupt:
+                    if _Busy.stopping:
+                        raise
+                except Exception:  # this connection failed (its client went away, ...): serve on
+                    pass
     except KeyboardInterrupt:
         pass
     finally:
-        listener.close()
+        gate.close()
         for name in FILES:
             (path / name).unlink(missing_ok=True)
     os.close(lock)
