@@ -10,6 +10,7 @@ import trimesh
 import yaml
 from click.testing import CliRunner
 
+from wrenchplan.io.ownership import MARKER
 from wrenchplan.state_check import check_files
 from wrenchplan.cli.main import cli
 from wrenchplan.io.results import check_summary
@@ -75,7 +76,7 @@ def test_meshes_load_back_watertight(tmp_path, state_file):
     sets = data["polytopes"]["sets"]
     expected = {f"{k}.{fmt}" for k in ("W_e_d", "W_e_tau", "W_e_c", "W_e") for fmt in ("ply", "stl", "glb")}
     assert set(data["meshes"]) == expected
-    assert {p.name for p in out.iterdir()} == expected | {"check.json"}
+    assert {p.name for p in out.iterdir()} == expected | {"check.json", MARKER}
     for name in data["meshes"]:
         mesh = trimesh.load(out / name, force="mesh")
         assert mesh.is_watertight, name
@@ -89,7 +90,7 @@ def test_formats_option(tmp_path, state_file):
     out = tmp_path / "out"
     res = run("check-polytope", TINY_TASK, state_file, "--out", out, "--formats", "stl")
     assert res.exit_code == 0, res.output
-    assert sorted(p.suffix for p in out.iterdir()) == [".json"] + [".stl"] * 4
+    assert sorted(p.suffix for p in out.iterdir() if p.name != MARKER) == [".json"] + [".stl"] * 4
     res = run("check-polytope", TINY_TASK, state_file, "--out", tmp_path / "o2", "--formats", "obj")
     assert res.exit_code == 2
     assert not (tmp_path / "o2").exists()

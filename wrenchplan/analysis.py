@@ -11,6 +11,7 @@ from typing import Optional
 
 import numpy as np
 
+from .errors import NumericalError
 from .feasibility import FeasibilityCheck, check_response
 from .model import GeometricStiffness, RobotModel
 from .state import State
@@ -21,6 +22,8 @@ from .verdict import Verdict, judge
 from .rotations import rotation_error
 from .response import TorqueBox, VertexResponse
 from .wrench_space import WrenchPolytopes, wrench_polytopes
+
+RESIDUAL_TOL = 1e-3  # [N m] largest (E) residual of a valid plan
 
 
 @dataclass(frozen=True)
@@ -40,6 +43,9 @@ class StateAnalysis:
         with_contact: whether the support contact constraint was used.
         response: the affine vertex response (``tau_a``, ``f_c`` as functions of ``f_e``).
         verdict: the one verdict on this state (:mod:`wrenchplan.verdict`).
+        ill_conditioned: why the maps are ill-conditioned (``""`` when they are not): at a
+            state rejected for problems of its own, the maps are taken without the condition
+            test of :func:`~wrenchplan.stiffness.compute_stiffness_maps` (see :func:`analyze_state`).
     """
 
     equilibrium_residual: np.ndarray
@@ -54,22 +60,17 @@ class StateAnalysis:
     with_contact: bool
     response: Optional[VertexResponse] = None
     verdict: Optional[Verdict] = None
+    ill_conditioned: str = ""
 
-    def state_problems(self, pose_tol: float = 1e-4, residual_tol: float = 1e-3) -> tuple:
+    def state_problems(self, pose_tol: float = 1e-4, residual_tol: float = RESIDUAL_TOL) -> tuple:
         """Why the state is not a valid plan besides the vertex slacks (METHOD.md, "What a
         plan must survive"): (E) residual [N m], pose and surface errors [m], limits,
-        ``Kbar`` and ``K_e`` not positive definite. Empty when it is valid."""
-        out = list(self.limit_violations)
-        r = float(np.abs(self.equilibrium_residual).max())
-        if r > residual_tol:
-            out.append(f"equilibrium (E) residual {r:.3g} N m > {residual_tol:g}")
-        e = float(np.linalg.norm(self.task_position_error))
-        if e > pose_tol:
-            out.append(f"tool position error {e:.3g} m > {pose_tol:g}")
-        if self.task_orientation_error is not None and np.linalg.norm(self.task_orientation_error) > 1e3 * pose_tol:
-            out.append(f"tool orientation error {np.linalg.norm(self.task_orientation_error):.3g} rad")
-        if self.with_contact and self.contact_error > pose_tol:
-            out.append(f"support point {self.contact_error:.3g} m off the surface")
+        ill-conditioned maps, ``Kbar`` and ``K_e`` not positive definite. Empty when it is valid."""
+        out = _problems_before_maps(self.limit_violations, self.equilibrium_residual, self.task_position_error,
+                                    self.task_orientation_error, self.contact_error if self.with_contact else 0.0,
+                                    pose_tol, residual_tol)
+        if self.ill_conditioned:
+            out.append(self.ill_conditioned)
         if self.Kbar_min_eig <= 0:
             out.append(f"Kbar not positive definite (min eigenvalue {self.Kbar_min_eig:.3g})")
         if self.K_e_min_eig <= 0:
@@ -87,6 +88,34 @@ class StateAnalysis:
         """Smallest eigenvalue of the symmetric part of ``K_e`` (3.28)."""
         K = self.maps.K_e
         return float(np.linalg.eigvalsh(0.5 * (K + K.T)).min())
+
+
+def _problems_before_maps(limits: tuple, residual: np.ndarray, pos_err: np.ndarray, rot_err: Optional[np.ndarray],
+                         contact_error: float, pose_tol: float, residual_tol: float) -> list:
+    """The state problems that do not depend on the stiffness maps (see :meth:`StateAnalysis.state_problems`)."""
+    out = list(limits)
+    r = float(np.abs(residual).max())
+    if r > residual_tol:
+        out.append(f"equilibrium (E) residual {r:.3g} N m > {residual_tol:g}")
+    e = float(np.linalg.norm(pos_err))
+    if e > pose_tol:
+        out.append(f"tool position error {e:.3g} m > {pose_tol:g}")
+    if rot_err is not None and np.linalg.norm(rot_err) > 1e3 * pose_tol:
+        out.append(f"tool orientation error {np.linalg.norm(rot_err):.3g} rad")
+    if contact_error > pose_tol:
+        out.append(f"support point {contact_error:.3g} m off the surface")
+    return out
+
+
+def torque_overload(model: RobotModel, tau_a: np.ndarray) -> tuple:
+    """``(joint, tau [N m] (N for a prismatic joint), ratio)`` of the actuated joint whose nominal torque is farthest
+    beyond its limits: ``ratio = |tau - mid| / half-range`` (``|tau| / tau_max`` for symmetric
+    limits; > 1 outside them)."""
+    mid = 0.5 * (model.tau_max + model.tau_min)
+    half = np.maximum(0.5 * (model.tau_max - model.tau_min), 1e-300)
+    ratio = np.abs(np.asarray(tau_a, dtype=float) - mid) / half
+    k = int(np.argmax(ratio))
+    return model.spec.actuated_joints[k], float(tau_a[k]), float(ratio[k])
 
 
 def limit_violations(model: RobotModel, state: State, tol: float = 1e-9) -> tuple:
@@ -132,13 +161,35 @@ def analyze_state(model: RobotModel, task: TaskSpec, state: State, with_contact:
     pos_err = oMe.translation - task.position
     rot_err = None if task.orientation is None else rotation_error(task.orientation, oMe.rotation)
     p_c = model.placement(q, model.support_frame).translation
-    K_geo, maps = linearize(model, q, f_c0, f_e0, state.K_a, task.task_rows, task.contact.rows if with_contact else None)
+    contact_error = surface_error(task.surface, p_c)
+    violations = limit_violations(model, state)
+    rows = task.contact.rows if with_contact else None
+    ill = ""
+    try:
+        K_geo, maps = linearize(model, q, f_c0, f_e0, state.K_a, task.task_rows, rows)
+    except NumericalError as exc:
+        # maps too ill-conditioned to trust, at a state already rejected for problems of its own (an
+        # absurd task: e.g. a wrench far beyond every torque limit): the verdict is "infeasible" either
+        # way, so take the maps without the condition test (an exact singularity still raises). At a
+        # state without such problems this is a real failure of the analysis: raised.
+        before = _problems_before_maps(violations, residual, pos_err, rot_err, contact_error if with_contact else 0.0,
+                                       task.solver.pose_tol, RESIDUAL_TOL)
+        if not before:
+            raise
+        try:
+            K_geo, maps = linearize(model, q, f_c0, f_e0, state.K_a, task.task_rows, rows, check=False)
+        except NumericalError:
+            raise exc from None
+        joint, tau, ratio = torque_overload(model, state.tau_a)
+        why = (f"its nominal torque at {joint} is {tau:.3g}, {ratio:.3g} times its limit" if ratio > 1
+               else before[0])
+        ill = f"stiffness analysis ill-conditioned ({exc}); the state is rejected anyway: {why}"
     response = VertexResponse.from_maps(maps, f_e0, state.tau_a, f_c0 if with_contact else None)
     check = check_response(task.wrench_set.vertices, response, TorqueBox.of(model), task.margins,
                            task.contact if with_contact else None)
     analysis = StateAnalysis(
-        residual, pos_err, rot_err, surface_error(task.surface, p_c), p_c,
-        limit_violations(model, state), K_geo, maps, check, with_contact, response,
+        residual, pos_err, rot_err, contact_error, p_c, violations, K_geo, maps, check, with_contact, response,
+        ill_conditioned=ill,
     )
     return replace(analysis, verdict=judge(check, analysis.state_problems(task.solver.pose_tol)))
 

@@ -17,6 +17,7 @@ import numpy as np
 import pinocchio as pin
 
 from .errors import FrameNotFound, InputError, JointNotFound
+from .io.native_output import native_stdout
 from .robot_spec import RobotSpec
 
 
@@ -59,7 +60,8 @@ class RobotModel:
                 self.urdf_text: str = spec.urdf_text
             else:
                 self.urdf_text = Path(spec.urdf).read_text(encoding="utf-8")
-            self.model = pin.buildModelFromXML(self.urdf_text)
+            with native_stdout():
+                self.model = pin.buildModelFromXML(self.urdf_text)
         except Exception as exc:  # pinocchio raises ValueError/RuntimeError on bad XML
             raise InputError(f"pinocchio cannot load the URDF: {exc}", spec.source, "urdf")
         self.data = self.model.createData()

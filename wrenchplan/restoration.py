@@ -33,6 +33,7 @@ from typing import Iterator, Optional
 
 import numpy as np
 
+from .analysis import torque_overload
 from .bounds import Infeasibility, tool_joint_bound
 from .cobyla import CobylaResult
 from .config_opt import ConfigResult, polish_equalities, solve_configuration
@@ -46,6 +47,7 @@ from .stiffness_opt import FEASIBLE_TOL, StiffnessProblem, StiffnessResult, defa
 from .task_spec import TaskSpec
 
 log = logging.getLogger("wrenchplan")
+OVERLOAD = 10.0  # a nominal torque this many times its limit is named in the reason
 
 
 @dataclass(frozen=True)
@@ -171,9 +173,14 @@ def _bound_only(model: RobotModel, task: TaskSpec, ik: IKResult, reason: Infeasi
 def _search_reason(model: RobotModel, task: TaskSpec, config: ConfigResult, stiff: StiffnessResult) -> Infeasibility:
     """The best round's binding (vertex, constraint) at its best ``K_a`` (not a proof)."""
     if not config.success:
+        joint, tau, ratio = torque_overload(model, config.tau_a)
+        overload = ""
+        if ratio >= OVERLOAD:  # an absurd task (a wrench far beyond the limits): say by how much
+            overload = f"; the best one needs {tau:.3g} at {joint}, {ratio:.3g} times its torque limit"
         return Infeasibility("search", f"no configuration meets the pose, contact and nominal torque limits "
-                             f"(equality residual {config.equality_residual:.3g}, inequality {config.inequality_violation:.3g})",
-                             None, None, -float(max(config.inequality_violation, config.equality_residual)), "")
+                             f"(equality residual {config.equality_residual:.3g}, inequality {config.inequality_violation:.3g})"
+                             + overload, joint if overload else None, None,
+                             -float(max(config.inequality_violation, config.equality_residual)), "")
     try:
         sp = StiffnessProblem(model, task, config.q, config.tau_a, config.f_c, task.solver.K_a_full)
         _, chk = sp.check(sp.x_of(stiff.K_a))

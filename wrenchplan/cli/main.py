@@ -1,7 +1,11 @@
 """The ``wrenchplan`` command group.
 
 Subcommands are imported only when they run (``wrenchplan --help`` imports none of the
-numerical stack): :class:`LazyGroup` maps each name to ``module:function``.
+numerical stack): :class:`LazyGroup` maps each name to ``module:function``. It is also where
+every usage error of every command (a bad option value, a missing argument, an unknown
+option or command) becomes one line, ``Error: <message naming the option>``, exit code 2,
+instead of click's usage block: in a fresh process and on the warm server alike (both run
+``cli.main``).
 """
 
 from __future__ import annotations
@@ -11,7 +15,7 @@ import importlib
 import click
 
 from .. import __version__
-from .options import set_verbosity
+from .options import BadInput, set_verbosity
 
 COMMANDS = {
     "solve": ("wrenchplan.cli.solve", "solve", "Find q*, K_a* for a task and check the plan."),
@@ -26,8 +30,29 @@ COMMANDS = {
 }
 
 
+def one_line(exc: click.UsageError) -> BadInput:
+    """A click usage error as one line naming the option or argument (exit code 2)."""
+    return BadInput(" ".join(exc.format_message().split()))
+
+
 class LazyGroup(click.Group):
-    """A group whose commands are imported on first use."""
+    """A group whose commands are imported on first use; usage errors are one line."""
+
+    def make_context(self, info_name, args, parent=None, **extra):
+        try:  # the group's own options (wrenchplan --bogus)
+            return super().make_context(info_name, args, parent, **extra)
+        except click.exceptions.NoArgsIsHelpError:  # bare `wrenchplan`: the help, as click shows it
+            raise
+        except click.UsageError as exc:
+            raise one_line(exc) from None
+
+    def invoke(self, ctx):
+        try:  # an unknown command, a subcommand's parsing, and BadParameter raised by a command
+            return super().invoke(ctx)
+        except click.exceptions.NoArgsIsHelpError:
+            raise
+        except click.UsageError as exc:
+            raise one_line(exc) from None
 
     def list_commands(self, ctx):
         return sorted(COMMANDS)

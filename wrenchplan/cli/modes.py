@@ -10,12 +10,27 @@ from pathlib import Path
 import click
 import numpy as np
 
-from ..io.atomic import atomic_output_dir, check_writable
+from ..io.atomic import atomic_output_dir, check_writable, default_out
 from ..io.results import dumps
 from ..io.robot_file import read_robot_spec
 from .options import json_option, library_errors, out_option, overwrite_option
 
 log = logging.getLogger("wrenchplan")
+# [s] shortest simulated run: at the 1 ms step, a snapshot every 10 ms after a 25 % settle, a
+# run this long gives 7 snapshots (the POD and the velocity estimate need at least 3)
+MIN_DURATION = 0.1
+
+
+def _duration(ctx, param, value):
+    if not (math.isfinite(value) and value >= MIN_DURATION):
+        raise click.BadParameter(f"must be a number of seconds >= {MIN_DURATION:g}, got {value:g}")
+    return value
+
+
+def _noise(ctx, param, value):
+    if not (math.isfinite(value) and value >= 0):
+        raise click.BadParameter(f"must be >= 0, got {value:g}")
+    return value
 
 
 def _summary(st, robot_name: str, seconds: float) -> dict:
@@ -91,21 +106,29 @@ def _dataset(st, heights, shapes):
 @out_option
 @overwrite_option
 @json_option
-@click.option("--imus", default=2, show_default=True, type=int, help="Number of IMUs for the headline estimate.")
-@click.option("--max-imus", default=6, show_default=True, type=int, help="Placement and errors for 1..N IMUs.")
-@click.option("--modes", "n_modes", default=4, show_default=True, type=int, help="Dominant modes r (2.22).")
+@click.option("--imus", default=2, show_default=True, type=click.IntRange(min=1),
+              help="Number of IMUs for the headline estimate.")
+@click.option("--max-imus", default=6, show_default=True, type=click.IntRange(min=1),
+              help="Placement and errors for 1..N IMUs (at most one per mast segment).")
+@click.option("--modes", "n_modes", default=4, show_default=True, type=click.IntRange(min=1),
+              help="Dominant modes r (2.22), at most the mast's flexible joints.")
 @click.option("--estimator", type=click.Choice(["pinv", "map", "modal-map"]), default="map", show_default=True,
               help="pinv: (2.25); map: (2.25)+(2.26); modal-map: Gaussian posterior of the r modes.")
 @click.option("--weighted", is_flag=True, help="M^1/2-weighted POD (mast inertia) instead of plain.")
-@click.option("--duration", default=60.0, show_default=True, type=float, help="Training excitation [s].")
-@click.option("--validation-duration", default=30.0, show_default=True, type=float, help="Ground-truth run [s].")
+@click.option("--duration", default=60.0, show_default=True, type=float, callback=_duration,
+              help="Training excitation [s].")
+@click.option("--validation-duration", default=30.0, show_default=True, type=float, callback=_duration,
+              help="Ground-truth run [s].")
 @click.option("--training", type=click.Choice(["open-loop", "mixed"]), default="mixed", show_default=True,
               help="POD data: the open-loop excitation, or it plus a closed-loop run of the proposed controller.")
-@click.option("--closed-loop-duration", default=30.0, show_default=True, type=float,
+@click.option("--closed-loop-duration", default=30.0, show_default=True, type=float, callback=_duration,
               help="Closed-loop part of the training data (--training mixed) [s].")
-@click.option("--tilt-noise", default=0.02, show_default=True, type=float, help="IMU tilt noise std [deg].")
-@click.option("--rate-noise", default=0.05, show_default=True, type=float, help="Gyro noise std [deg/s].")
-@click.option("--seed", default=0, show_default=True, type=int)
+@click.option("--tilt-noise", default=0.02, show_default=True, type=float, callback=_noise,
+              help="IMU tilt noise std [deg].")
+@click.option("--rate-noise", default=0.05, show_default=True, type=float, callback=_noise,
+              help="Gyro noise std [deg/s].")
+@click.option("--seed", default=0, show_default=True, type=click.IntRange(min=0),
+              help="Seed of the excitations and the sensor noise.")
 @library_errors
 def modes(robot_spec, out, overwrite, as_json, imus, max_imus, n_modes, estimator, weighted, duration,
           validation_duration, training, closed_loop_duration, tilt_noise, rate_noise, seed):
@@ -119,21 +142,21 @@ def modes(robot_spec, out, overwrite, as_json, imus, max_imus, n_modes, estimato
     modes.nc and PNG figures to --out (default reports/modes_<robot>). Exit 0, 2 bad input.
     """
     from ..mast.modes_study import ModesStudySpec, mode_shapes, run_modes_study
-    from ..mast.robot import MastRobot
+    from ..mast.robot import MAST_SEGMENT_FRAMES, MastRobot
     from . import modes_figures as figs
 
-    for name, value in (("duration", duration), ("validation-duration", validation_duration),
-                        ("closed-loop-duration", closed_loop_duration)):
-        if not (math.isfinite(value) and value > 0):
-            raise click.BadParameter("must be > 0", param_hint=f"--{name}")
-    for name, value in (("tilt-noise", tilt_noise), ("rate-noise", rate_noise)):
-        if not (math.isfinite(value) and value >= 0):
-            raise click.BadParameter("must be >= 0", param_hint=f"--{name}")
     spec_path = Path(robot_spec)
     spec = read_robot_spec(spec_path)
-    final = Path(out) if out is not None else Path("reports") / f"modes_{spec.name}"
+    final = Path(out) if out is not None else default_out("reports", f"modes_{spec.name}")
     check_writable(final, overwrite)
     robot = MastRobot(spec)
+    n_segments = len(MAST_SEGMENT_FRAMES) - 1  # the segments above the base, one IMU each at most
+    if imus > n_segments:
+        raise click.BadParameter(f"the number of IMUs must be in 1..{n_segments} (one per mast segment), "
+                                 f"got {imus}", param_hint="'--imus'")
+    if n_modes > len(robot.mast):
+        raise click.BadParameter(f"the number of modes must be in 1..{len(robot.mast)} (the mast's flexible "
+                                 f"joints), got {n_modes}", param_hint="'--modes'")
     study_spec = ModesStudySpec(duration=duration, validation_duration=validation_duration, seed=seed, r=n_modes,
                                 method=estimator, weighted=weighted, tilt_std=math.radians(tilt_noise),
                                 rate_std=math.radians(rate_noise), n_imus=imus,

@@ -20,8 +20,8 @@ FLAGS = {"samples": "--samples", "state": "--state"}  # library InputError keys 
 
 
 def _positive(ctx, param, value):
-    if value is not None and not value > 0:
-        raise click.BadParameter("must be > 0", param_hint=f"--{param.name.replace('_', '-')}")
+    if value is not None and not (value > 0 and np.isfinite(value)):
+        raise click.BadParameter("must be finite and > 0", param_hint=f"--{param.name.replace('_', '-')}")
     return value
 
 
@@ -80,7 +80,7 @@ def _table(summary: dict) -> str:
 @click.argument("folder", metavar="DIR", type=click.Path(file_okay=False))
 @click.option("--samples", default=0, show_default=True, type=click.IntRange(min=0),
               help="Extra points on the surface of W_e^d for the nonlinear check (seeded).")
-@click.option("--seed", default=0, show_default=True, help="Seed of the surface samples.")
+@click.option("--seed", default=0, show_default=True, type=click.IntRange(min=0), help="Seed of the surface samples.")
 @click.option("--simulate", is_flag=True, help="Also run the closed-loop dynamic simulation.")
 @click.option("--state", "state", type=click.Choice(["optimized", "unoptimized"]), default="optimized",
               show_default=True, help="Which state of the solution to verify.")
@@ -132,7 +132,7 @@ def verify(folder, samples, seed, simulate, state, dt, support_stiffness, suppor
                         ("--rot-damping", rot_damping), ("--ki", K_I),
                         ("--reference-bandwidth", reference_bandwidth)):
         if value < 0 or not np.isfinite(value):
-            raise click.BadParameter("must be >= 0", param_hint=name)
+            raise click.BadParameter("must be finite and >= 0", param_hint=name)
     default_out = Path(folder) / VERIFY_FOLDERS[state]
     out_dir = Path(out) if out is not None else default_out
     check_writable(out_dir, overwrite)

@@ -22,6 +22,8 @@ import numpy as np
 import pinocchio as pin
 import trimesh
 
+from .native_output import native_stdout
+
 LIGHT = np.array([0.4, -0.6, 0.7]) / np.linalg.norm([0.4, -0.6, 0.7])
 
 
@@ -117,7 +119,8 @@ def load_robot_geometry(model, cell: float = 0.012) -> RobotGeometry:
     pm = model.model
     dirs = [str(p) for p in model.spec.package_dirs]
     try:
-        gmodel = pin.buildGeomFromUrdfString(pm, model.urdf_text, pin.GeometryType.VISUAL, package_dirs=dirs)
+        with native_stdout():
+            gmodel = pin.buildGeomFromUrdfString(pm, model.urdf_text, pin.GeometryType.VISUAL, package_dirs=dirs)
     except Exception:  # noqa: BLE001 - missing meshes: draw the skeleton only
         return RobotGeometry(pm, [], "none (pinocchio could not load the visual geometry: skeleton only)")
     out = RobotGeometry(pm)
