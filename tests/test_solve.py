@@ -85,10 +85,24 @@ def test_pmi_ik_reports_out_of_reach(tiny):
 
 
 @pytest.mark.parametrize(
+    "edit, key, joint",
+    [
+        (lambda d: d["task"].update(position=[3.0, 0.0, 0.5]), "task.position", "r_x"),
+        (lambda d: d["support"].update(point=[-3.0, 0.0, 0.5]), "support.point", "l_x"),
+    ],
+)
+def test_an_unreachable_target_is_a_diagnosed_verdict_not_bad_input(tmp_path, edit, key, joint):
+    task = write_task(tmp_path, edit)
+    out = tmp_path / "o"
+    res = run("solve", task, "--out", out)
+    assert res.exit_code == 1 and "UNREACHABLE" in res.output and f"key '{key}'" in res.output, res.output
+    assert f"needs {joint} at" in res.output  # the tiny robot's prismatic range is what stops it
+    assert "Traceback" not in res.output and (out / "unreachable.json").is_file()
+
+
+@pytest.mark.parametrize(
     "edit, key",
     [
-        (lambda d: d["task"].update(position=[3.0, 0.0, 0.5]), "task.position"),
-        (lambda d: d["support"].update(point=[-3.0, 0.0, 0.5]), "support"),
         (lambda d: d["wrench_set"].update(nominal=[float("nan"), 0.0, 0.0]), "wrench_set.nominal"),
         (lambda d: d["wrench_set"].update(half_widths=[1.0, 1.0]), "wrench_set.half_widths"),
         (lambda d: d.update(solver={"max_evals": {"config": 0}}), "solver.max_evals.config"),

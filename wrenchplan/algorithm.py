@@ -26,6 +26,7 @@ from .progress import progress
 from .restoration import optimize_with_restoration
 from .seeding import ik_solutions
 from .state import State
+from .task_sanity import check_task
 from .stiffness_opt import StiffnessResult
 from .task_spec import TaskSpec
 from .unoptimized import unoptimized_state
@@ -96,6 +97,7 @@ def solve_task(task: TaskSpec, model: RobotModel, warm_start: Optional[np.ndarra
     ``unoptimized=False`` skips that state (``Plan.unoptimized`` is ``None``; a map point that
     keeps no plan needs only the optimised verdict); the optimised plan is the same.
     """
+    check_task(task, model)  # a plane with the robot on its solid side, a contact point off X_c: bad input
     timings = {"ik": 0.0, "config": 0.0, "stiffness": 0.0}
     start = t0 = time.perf_counter()
     solutions = ik_solutions(model, task, warm_start)

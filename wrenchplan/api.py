@@ -76,6 +76,17 @@ def write_solution(plan: Plan, out_dir, overwrite: bool = False, formats: Iterab
     return record
 
 
+def write_unreachable(error, out_dir, overwrite: bool = False) -> dict:
+    """Write the results folder of an unreachable task (``unreachable.json``, ``inputs/``)
+    atomically; ``error``: the :class:`~wrenchplan.errors.UnreachableError` of the solve
+    (with its ``diagnosis``, ``task`` and ``model``)."""
+    from .io.unreachable_file import write_unreachable as _write
+
+    out_dir = Path(out_dir)
+    with atomic_output_dir(out_dir, overwrite, kind="unreachable") as tmp:
+        return _write(error.task, error.model, error.diagnosis, tmp, final_folder=out_dir)
+
+
 def verify(folder, samples: int = 0, simulate: bool = False, state: str = "optimized", seed: int = 0, options=None):
     """Check a stored plan beyond its linearization (nonlinear statics, with ``simulate``
     the closed loop); the result carries the joined verdict."""
@@ -105,6 +116,7 @@ def build_report(folder, out=None, overwrite: bool = False):
     return _build(Path(folder), None if out is None else Path(out), overwrite)
 
 
-__all__ = ["load_task", "load_robot", "solve", "check", "write_solution", "load_plan", "verify", "write_verification",
+__all__ = ["load_task", "load_robot", "solve", "check", "write_solution", "write_unreachable", "load_plan", "verify",
+           "write_verification",
            "build_report",
            "Plan", "PolytopeCheck", "StoredPlan", "State", "TaskSpec", "RobotModel"]

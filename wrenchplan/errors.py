@@ -87,12 +87,18 @@ class SolverError(WrenchplanError):
 
 
 class UnreachableError(InputError):
-    """The IK cannot bring a frame to its target: bad input (a pose out of reach).
+    """The IK cannot bring a frame to its target. Not malformed input: a negative answer
+    (``solve`` writes an ``unreachable`` results folder, exit 1; a map point's status).
 
-    Carries the target's name and the best error reached [m].
+    Carries the target's name, the best error reached [m] or [rad] and, from the solve,
+    the :class:`~wrenchplan.diagnosis.Diagnosis` with the ``task`` and ``model`` it is of
+    (``None`` when raised elsewhere); ``file`` and ``key`` are those of its first cause.
     """
 
-    def __init__(self, message: str, file, key: str, target: str, error: float) -> None:
+    def __init__(self, message: str, file, key: str, target: str, error: float, diagnosis=None, task=None,
+                 model=None) -> None:
         super().__init__(message, file, key)
         self.target = target
         self.error = error
+        self.diagnosis = diagnosis
+        self.task, self.model = task, model

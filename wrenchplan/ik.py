@@ -21,6 +21,7 @@ redundancy lets the arms move away without leaving the targets.
 
 from __future__ import annotations
 
+from collections import deque
 from dataclasses import dataclass
 from typing import Callable, Optional
 
@@ -85,6 +86,19 @@ class IKResult:
 #: the error had levelled off within 200-600 steps (issue 11). Converging runs take 90-150.
 STALL_STEPS = 300
 STALL_RTOL = 1e-3
+#: at rest (besides |v| < REST_SPEED on target), not in the thesis: on target at ON_TARGET_STEPS
+#: steps so far, the step speed |v_k+1| over ALTERNATING times the midpoint speed |v_hat| (what
+#: is left of |v| is the alternating mode v_k+1 = -v_k that the midpoint rule does not damp at
+#: large omega h, not motion), and the configuration moved on average slower than REST_SPEED
+#: over the last REST_WINDOW steps. A heavy, stiff flexible base (the 10 m mast: ~100 kg
+#: segments at 1e6 N m/rad, 1.5 % damping in this metric, omega h about 5) keeps that mode
+#: alive: the mast tasks ran all 4000 steps on target (1.7 s), their |v| at 0.05-0.2 rad/s with
+#: |v_hat| 100x smaller; now 700-800. A smoothly converging run (|v_k+1| ~ |v_hat|) stops by
+#: |v| < REST_SPEED as before.
+ON_TARGET_STEPS = 2
+REST_WINDOW = 20
+ALTERNATING = 5.0
+REST_SPEED = 1e-3
 
 
 def solve_pmi_ik(
@@ -130,6 +144,8 @@ def solve_pmi_ik(
     errors: dict = {}
     speed = np.inf
     best = [np.inf]  # the least target error so far, after each step
+    on_target = 0
+    recent = deque(maxlen=REST_WINDOW + 1)  # the last configurations, for the average speed
     for step in range(1, max_steps + 1):
         pin.framesForwardKinematics(m, d, q)
         M = pin.crba(m, d, q)
@@ -165,8 +181,13 @@ def solve_pmi_ik(
         speed = float(np.linalg.norm(v))
         if on_step is not None and step % 200 == 0:
             on_step(step, max(errors.values()))
-        if max(errors.values()) < tol and speed < 1e-3:
-            return IKResult(q, True, errors, step, speed, _margin(collision, q, clearance))
+        recent.append(q)
+        if max(errors.values()) < tol:
+            on_target += 1
+            if speed < REST_SPEED or (speed > ALTERNATING * np.linalg.norm(v_hat) and on_target >= ON_TARGET_STEPS
+                                      and len(recent) > REST_WINDOW
+                                      and np.linalg.norm(q - recent[0]) < REST_SPEED * REST_WINDOW * h):
+                return IKResult(q, True, errors, step, speed, _margin(collision, q, clearance))
         if speed < 1e-7 and step > 50:
             break  # at rest away from the targets: stuck on a limit or out of reach
         best.append(min(best[-1], max(errors.values())))

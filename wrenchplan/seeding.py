@@ -71,14 +71,12 @@ def ik_solutions(model: RobotModel, task: TaskSpec, warm_start: Optional[np.ndar
             yield replace(res, warm=warm_start is not None and k == 0)
     if found:
         return
-    worst = max(best.errors, key=best.errors.get)
-    key = "task.position" if worst.startswith("task") else ("support.contact_point" if task.contact_point is not None else "support")
-    what = "tool" if worst.startswith("task") else "support hand"
-    raise UnreachableError(
-        f"the {what} cannot reach its target: best error {best.errors[worst]:.4f} "
-        f"{'rad' if 'rotation' in worst else 'm'} after {task.solver.ik_seeds} IK seeds",
-        task.source, key, worst, best.errors[worst],
-    )
+    from .diagnosis import diagnose
+
+    diag = diagnose(model, task, targets, best, task.solver.ik_seeds, cm)
+    cause = diag.causes[0] if diag.causes else None
+    raise UnreachableError(diag.headline(), cause.file if cause else task.source,
+                           cause.key if cause else "task.position", diag.target, diag.error, diag, task, model)
 
 
 def initial_guess(model: RobotModel, task: TaskSpec) -> IKResult:

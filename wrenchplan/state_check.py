@@ -8,6 +8,7 @@ from typing import Dict
 
 import numpy as np
 
+from .task_sanity import check_task
 from .clearance import clearance_summary
 from .analysis import StateAnalysis, analyze_state, polytopes_of
 from .errors import InputError, NumericalError
@@ -63,6 +64,7 @@ def load_task_and_model(task_path: Path):
     """Read the task file and build the robot model it names."""
     task = read_task(Path(task_path))
     model = RobotModel(read_robot_spec(task.robot_file))
+    check_task(task, model)
     return task, model
 
 

@@ -118,10 +118,14 @@ class Verdict:
 
     @property
     def notes(self) -> tuple:
-        """What the verdict could not check (e.g. no collision geometry): never a silent pass."""
-        if self.clearance is not None and not self.clearance.get("ran", False):
-            return (f"clearance not checked: {self.clearance.get('reason', 'unknown reason')}",)
-        return ()
+        """What the verdict could not check (e.g. no collision geometry): never a silent pass;
+        and the clearance check's own notes (collision pairs set up automatically)."""
+        if self.clearance is None:
+            return ()
+        own = tuple(self.clearance.get("notes", ()))
+        if not self.clearance.get("ran", False):
+            return (f"clearance not checked: {self.clearance.get('reason', 'unknown reason')}",) + own
+        return own
 
     def to_dict(self) -> dict:
         """JSON-ready form (``solution.json["verdict"]``, ``verify.json["verdict"]``)."""

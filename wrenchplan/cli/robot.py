@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import click
 import numpy as np
 
+from ..errors import InputError
 from .options import json_option, library_errors, out_option, overwrite_option, verbosity_options
 
 
@@ -31,6 +33,46 @@ def joint_table(summary, sag) -> str:
                  f"support frame moves {1e3 * sag['support_shift']:.2f} mm, task frame {1e3 * sag['task_shift']:.2f} mm"
                  + ("" if sag["success"] else f"  (NOT CONVERGED, residual {sag['residual']:.2e} N m)"))
     return "\n".join(lines)
+
+
+def collision_table(c) -> str:
+    """The collision pairs' classification and the tool-frame check as text."""
+    if c.setup is None:
+        return "collision pairs: the URDF has no <collision> geometry (no clearance check)"
+    s, n = c.setup, c.setup.counts()
+    mm = f"{1e3 * s.margin:g} mm"
+    timing = "read from the cache" if s.cached else f"{c.seconds:.2f} s"
+    lines = [f"collision pairs (automatic set-up: {s.samples} configurations by the fitted capsules, margin {mm}, "
+             f"{timing}): adjacent {n['Adjacent']}, designed overlaps (Always) {n['Always']}, never within {mm} "
+             f"(Never) {n['Never']}, checked {n['checked']}",
+             "  a solve disables: " + {"automatic": "the automatic set-up's Always and Never pairs (no pairs declared)",
+                                       "declared": f"the {len(c.declared)} declared pairs (collision keys of the spec)",
+                                       "none": "no pair (auto_pairs: false): every non-adjacent pair is checked"}[c.in_use]]
+    for p in s.pairs:
+        if p.reason in ("Always", "Never"):
+            lines.append(f"  {p.reason:<6} {p.link1} / {p.link2}: in collision in {100 * p.in_collision:.1f} % of the "
+                         f"samples, within {mm} in {100 * p.within_margin:.1f} %, closest {1e3 * p.min_distance:.1f} mm")
+    a = c.agreement
+    if a is not None:
+        lines.append(f"  against the declared pairs: {100 * a['agree']:.1f} % of {a['pairs']} non-adjacent link pairs agree "
+                     f"({len(a['both'])} disabled by both, {a['checked_by_both']} checked by both); only automatic "
+                     f"{len(a['only_auto'])}, only declared {len(a['only_declared'])}"
+                     + "".join(f"\n    only declared: {x} / {y} (automatic: {r})" for x, y, r in a["only_declared"][:10])
+                     + (f"\n    ... {len(a['only_declared']) - 10} more in robot.json" if len(a["only_declared"]) > 10 else ""))
+    lines += [f"WARNING: {w.message()}" for w in c.tool_frames]
+    return "\n".join(lines)
+
+
+def _finite(ctx, param, value):
+    if not math.isfinite(value):  # FloatRange lets nan and inf through
+        raise click.BadParameter(f"must be a finite number > 0, got {value:g}")
+    return value
+
+
+def _finite_any(ctx, param, value):
+    if not math.isfinite(value):
+        raise click.BadParameter(f"must be a finite number >= 0, got {value:g}")
+    return value
 
 
 def draw(model, q0, q1, path: Path, exaggerate: float) -> None:
@@ -73,11 +115,20 @@ def draw(model, q0, q1, path: Path, exaggerate: float) -> None:
 @out_option
 @overwrite_option
 @json_option
+@click.option("--write-srdf", "write_srdf", type=click.Path(dir_okay=False), default=None,
+              help="Write the automatic collision set-up as an SRDF (MoveIt's disable_collisions).")
+@click.option("--write-pairs", "write_pairs", type=click.Path(dir_okay=False), default=None,
+              help="Write the automatic set-up's disabled pairs as YAML for the spec's collision.disabled_pairs.")
+@click.option("--samples", type=click.IntRange(min=1), default=5000, show_default=True,
+              help="Configurations sampled for the collision set-up.")
+@click.option("--clearance", type=click.FloatRange(min=0.0), default=0.02, show_default=True, callback=_finite_any,
+              help="Margin of the collision set-up and the tool-frame check [m] (a task's margins.clearance).")
 @click.option("--exaggerate", type=click.FloatRange(min=0.0, min_open=True), default=10.0, show_default=True,
+              callback=_finite,
               help="Scale of the base deflection in the picture.")
 @verbosity_options
 @library_errors
-def robot(spec, out, overwrite, as_json, exaggerate):
+def robot(spec, out, overwrite, as_json, write_srdf, write_pairs, samples, clearance, exaggerate):
     """Load robot SPEC and show the model that is planned with.
 
     Prints the joint table (kind flexible / actuated / locked, limits, K_f, B_f, torque
@@ -85,11 +136,20 @@ def robot(spec, out, overwrite, as_json, exaggerate):
     --out (default reports/robot_<name>/), atomically: robot.png (skeleton of the neutral and
     the gravity-loaded configuration: S_f^T g(q) + K_f q_f = 0 with q_a at neutral),
     robot.urdf (the composed model, locked joints fixed) and robot.json.
+
+    Classifies the robot's link pairs as MoveIt's Setup Assistant does (sampled
+    configurations, by the fitted capsules): adjacent, designed overlaps (Always), never
+    within the clearance (Never), checked; says which pairs a solve disables, and warns
+    when a support or task frame sits inside or within the clearance of its own hand.
+    --write-srdf / --write-pairs write the classification (an existing file only with
+    --overwrite, and only one wrenchplan wrote).
     Exit code 0, or 2 with the file and key on bad input.
     """
     from ..io.atomic import atomic_output_dir, check_writable, default_out
     from ..io.results import dumps
+    from ..collision.spec_model import collision_summary
     from ..io.robot_file import read_robot_spec
+    from ..io.srdf_file import SRDF_MARK, YAML_MARK, check_generated, pairs_yaml_text, srdf_text, write_generated
     from ..model import RobotModel
     from ..robot_build.gravity_sag import gravity_loaded
     from ..robot_build.summary import summarize
@@ -97,6 +157,15 @@ def robot(spec, out, overwrite, as_json, exaggerate):
     model = RobotModel(read_robot_spec(Path(spec)))
     out_dir = Path(out) if out is not None else default_out("reports", f"robot_{model.spec.name}")
     check_writable(out_dir, overwrite)
+    files = [(f, mark, option, fmt) for f, mark, option, fmt in
+             ((write_srdf, SRDF_MARK, "--write-srdf", srdf_text), (write_pairs, YAML_MARK, "--write-pairs", pairs_yaml_text))
+             if f is not None]
+    for f, mark, option, _ in files:
+        check_generated(Path(f), overwrite, mark, option)
+    pairs = collision_summary(model, clearance, samples)
+    if files and pairs.setup is None:
+        raise InputError("the URDF has no <collision> geometry: there are no collision pairs to write",
+                         model.spec.source, "urdf")
     summary = summarize(model)
     q0 = model.neutral()
     loaded = gravity_loaded(model, q0)
@@ -108,9 +177,15 @@ def robot(spec, out, overwrite, as_json, exaggerate):
               "joints": [{k: v for k, v in vars(r).items() if v is not None} for r in summary.joints],
               "frames": list(summary.frames), "support_frame": model.spec.support_frame,
               "task_frame": model.spec.task_frame, "locked_joints": dict(model.spec.locked_joints),
-              "q_neutral": q0, "q_gravity_loaded": loaded.q, "gravity_loaded": sag, "out": str(out_dir)}
+              "q_neutral": q0, "q_gravity_loaded": loaded.q, "gravity_loaded": sag, "out": str(out_dir),
+              "collision": pairs.to_dict(), "tool_frames": [w.message() for w in pairs.tool_frames],
+              "written": [str(f) for f, *_ in files]}
     with atomic_output_dir(out_dir, overwrite) as tmp:
         draw(model, q0, loaded.q, tmp / "robot.png", exaggerate)
         (tmp / "robot.urdf").write_text(model.urdf_text, encoding="utf-8")
         (tmp / "robot.json").write_text(dumps(record), encoding="utf-8")
-    click.echo(dumps(record) if as_json else joint_table(summary, sag) + f"\n-> {out_dir}")
+    for f, mark, option, fmt in files:
+        write_generated(Path(f), fmt(pairs.setup, model.spec.name, model.spec.source), overwrite, mark, option)
+    written = "".join(f"\n-> {f}" for f, *_ in files)
+    click.echo(dumps(record) if as_json else joint_table(summary, sag) + "\n" + collision_table(pairs)
+               + f"\n-> {out_dir}" + written)

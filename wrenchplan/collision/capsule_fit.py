@@ -109,7 +109,7 @@ def fit_capsule(vertices: np.ndarray) -> CapsuleFit:
 FIT_VERSION = "1"
 
 
-def _fit_tags() -> Tuple[str, ...]:
+def fit_tags() -> Tuple[str, ...]:
     import scipy
 
     return (f"capsule-fit {FIT_VERSION}", f"padding {PADDING!r}", f"numpy {np.__version__}", f"scipy {scipy.__version__}")
@@ -124,7 +124,7 @@ def _fit_arrays(V: np.ndarray):
 def _fit_cached(key: bytes, shape: Tuple[int, int]) -> CapsuleFit:
     from ..io.fit_cache import cached_fit
 
-    a, b, r = cached_fit(np.frombuffer(key, dtype=float).reshape(shape), _fit_tags(), _fit_arrays)
+    a, b, r = cached_fit(np.frombuffer(key, dtype=float).reshape(shape), fit_tags(), _fit_arrays)
     return CapsuleFit(np.array(a), np.array(b), float(r))
 
 

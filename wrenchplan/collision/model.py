@@ -29,6 +29,7 @@ import pinocchio as pin
 
 from ..environment import Environment
 from .capsule_fit import CapsuleFit, fit_capsule_cached
+from .geometry import load_collision_geometry
 from .pairs import CONTACT_KINDS, KINDS, ROBOT_ROBOT, SUPPORT_TOOL, TASK_TOOL, Pair, environment_pairs, robot_pairs, tool_bodies
 from .report import ClearanceReport
 from .repulsion import repulsion_terms
@@ -123,6 +124,7 @@ class CollisionModel:
         self.data = model.createData()
         self.environment = environment or Environment()
         self.auto_disabled: Tuple[Tuple[str, str], ...] = ()
+        self.setup = None  # the automatic pair set-up applied (:func:`.spec_model.collision_model_for_spec`)
         self.ran = bool(geoms) and not reason
         self.reason = reason or ("" if geoms else "the robot has no collision geometry")
         self.depth = {SUPPORT_TOOL: contact_depth + self.environment.support_contact_depth, TASK_TOOL: contact_depth}
@@ -163,7 +165,8 @@ class CollisionModel:
         """Build from a :class:`~wrenchplan.model.RobotModel`: the URDF's ``<collision>`` geometry
         through ``pin.buildGeomFromUrdf`` (meshes resolved with ``spec.package_dirs``). Frames
         default to the spec's support and task frames (names or ids). Without collision
-        geometry: a warning, and a model whose report says it did not run.
+        geometry: a warning, and a model whose report says it did not run; a mesh that cannot
+        be loaded is an :class:`~wrenchplan.errors.InputError` naming the spec's ``urdf``.
 
         ``disable_colliding_at``: a reference configuration (e.g. ``pin.neutral``); robot-robot
         pairs in collision there are disabled too (MoveIt's "Default" rule, for a robot without
@@ -172,19 +175,7 @@ class CollisionModel:
         ids = []
         for f, default in ((support_frame, robot.support_frame), (task_frame, robot.task_frame)):
             ids.append(default if f is None else (robot.frame_id(f) if isinstance(f, str) else int(f)))
-        reason = ""
-        try:
-            with warnings.catch_warnings():  # pinocchio warns about package dirs it was handed
-                warnings.simplefilter("ignore", UserWarning)
-                dirs = [str(p) for p in robot.spec.package_dirs]
-                text = getattr(robot, "urdf_text", None)  # the URDF the model was built from
-                gm = (pin.buildGeomFromUrdfString(m, text, pin.COLLISION, dirs) if text is not None
-                      else pin.buildGeomFromUrdf(m, str(robot.spec.urdf), pin.COLLISION, dirs))
-            geoms = list(gm.geometryObjects)
-        except (ValueError, RuntimeError, OSError) as exc:
-            geoms, reason = [], f"the collision geometry cannot be loaded: {exc}"
-        if not geoms and not reason:
-            reason = f"the URDF of {robot.spec.name} has no <collision> geometry"
+        geoms, reason = load_collision_geometry(robot)
         if reason:
             warnings.warn(f"{robot.spec.name}: {reason}; the clearance check cannot run", stacklevel=2)
         disabled_pairs = tuple(disabled_pairs)

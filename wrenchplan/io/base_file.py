@@ -1,8 +1,10 @@
 """Read the ``base:`` and ``frames:`` sections of a robot spec into
-:class:`~wrenchplan.robot_build.base_spec.BaseSpec` and its mounts (see the README)."""
+:class:`~wrenchplan.robot_build.base_spec.BaseSpec` and its mounts (see the README), and the
+mounts' own SRDFs (``base.mounts[*].srdf``, :func:`read_mount_srdfs`)."""
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Callable, List, Tuple
 
 import numpy as np
@@ -15,7 +17,7 @@ AXES = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0)}
 BASE_KEYS = ("root", "origin", "origin_link", "segments", "mounts")
 SEGMENT_KEYS = ("name", "joint", "offset", "length", "mass", "com", "inertia", "inertia_rpy")
 JOINT_KEYS = ("name", "type", "axis", "actuated", "stiffness", "damping", "limits", "effort", "velocity")
-MOUNT_KEYS = ("urdf", "prefix", "parent", "pose", "remove_links", "name")
+MOUNT_KEYS = ("urdf", "prefix", "parent", "pose", "remove_links", "name", "srdf")
 
 
 def read_pose(sec: Section, name: str) -> Pose:
@@ -118,6 +120,13 @@ def read_base(sec: Section, load_urdf: Callable[[Section, str], str]) -> Tuple[B
     base = BaseSpec(root=sec.string("root", "world"), origin=origin, origin_link=origin_link, segments=segments)
     mounts = tuple(read_mount(s, load_urdf) for s in _items(sec, "mounts"))
     return base, mounts
+
+
+def read_mount_srdfs(sec: Section, resolve: Callable[[Section, str], Path]) -> Tuple[Tuple[Path, str], ...]:
+    """``((srdf path, prefix), ...)`` of the mounts of the ``base`` section ``sec`` that name an
+    ``srdf`` (``resolve(section, key)`` finds the file): its pairs are the mount's links, named
+    with its ``prefix``."""
+    return tuple((resolve(m, "srdf"), m.string("prefix", "")) for m in _items(sec, "mounts") if m.has("srdf"))
 
 
 def read_frames(sec: Section, name: str) -> Tuple[ExtraFrame, ...]:

@@ -21,7 +21,10 @@ Task-file keys (all optional; what a missing key means):
 Robot-spec key ``collision`` (optional): ``srdf`` (path relative to the spec, or
 ``example-robot-data:<path under its robots/ folder>`` as for ``urdf``), ``srdf_prefixes`` (link-name
 prefixes the SRDF's names are mapped to, e.g. ``[left_, right_]`` for two Pandas built from
-one SRDF), ``disabled_pairs`` (a list of ``[link_a, link_b]``), see :func:`parse_collision_keys`.
+one SRDF), ``disabled_pairs`` (a list of ``[link_a, link_b]``), ``auto_pairs`` (``false``: no
+automatic set-up of the pairs for a spec that declares none), see :func:`parse_collision_keys`.
+A mount of a composed robot may name its own ``srdf`` (``base.mounts[*].srdf``), mapped to its
+``prefix`` (:func:`resolve_srdf`).
 """
 
 from __future__ import annotations
@@ -37,12 +40,13 @@ import pinocchio as pin
 from ..environment import (DEFAULT_BAR_RADIUS, DEFAULT_PANEL_THICKNESS, Box, Cylinder, Environment,
                            HalfSpace, Panel)
 from ..errors import InputError
+from .base_file import read_mount_srdfs
 from .schema import Section
 
 SUPPORT_KEYS = ("body", "thickness", "radius")  # keys this module reads in ``support``
 TASK_KEYS = ("surface",)  # keys this module reads in ``task``
 TOP_KEYS = ("environment",)  # top-level keys this module reads
-COLLISION_KEYS = ("srdf", "srdf_prefixes", "disabled_pairs")
+COLLISION_KEYS = ("srdf", "srdf_prefixes", "disabled_pairs", "auto_pairs")
 OBSTACLE_KEYS = {
     "half_space": ("type", "name", "point", "normal"),
     "panel": ("type", "name", "point", "normal", "u_axis", "u_bounds", "v_bounds", "thickness"),
@@ -148,31 +152,58 @@ def _obstacle(s: Section, default_name: str):
 # ------------------------------------------------------------------ robot-spec side
 @dataclass(frozen=True)
 class CollisionKeys:
-    """The robot spec's ``collision`` section: SRDF path and prefixes, explicit disabled pairs."""
+    """The robot spec's ``collision`` section: SRDF path and prefixes, explicit disabled pairs,
+    whether pairs are set up automatically when none are declared, and the mounts' SRDFs
+    ``((path, prefix), ...)``."""
 
     srdf: Optional[Path] = None
     srdf_prefixes: Tuple[str, ...] = ("",)
     disabled_pairs: Tuple[Tuple[str, str], ...] = ()
+    auto_pairs: bool = True
+    mount_srdfs: Tuple[Tuple[Path, str], ...] = ()
+
+    @property
+    def declared(self) -> bool:
+        """The spec declares its pairs: an SRDF (its own or a mount's) or listed pairs."""
+        return self.srdf is not None or bool(self.mount_srdfs) or bool(self.disabled_pairs)
 
 
-def parse_collision_keys(sec: Section, spec_dir: Path, share_dir: Optional[Path] = None) -> CollisionKeys:
-    """Parse ``collision: {srdf, srdf_prefixes, disabled_pairs}`` of a robot spec (``sec`` is that
-    section). ``share_dir`` resolves an ``example-robot-data/...`` SRDF path."""
+def resolve_srdf(sec: Section, key: str, spec_dir: Path, share_dir: Optional[Path] = None) -> Path:
+    """The SRDF file named by ``sec[key]``: ``example-robot-data:<path under its robots/>``
+    (``share_dir`` its share folder), ``example-robot-data/<path>``, or a path relative to the spec."""
+    text = sec.string(key)
+    if text.startswith("example-robot-data:") and share_dir is not None:  # as robot_file's urdf key
+        srdf = Path(share_dir) / "example-robot-data" / "robots" / text[len("example-robot-data:"):]
+    elif text.startswith("example-robot-data/") and share_dir is not None:
+        srdf = Path(share_dir) / text
+    else:
+        srdf = (Path(spec_dir) / text).resolve()
+    if not srdf.is_file():
+        raise sec.error(key, f"SRDF file not found: {srdf}")
+    return srdf
+
+
+def parse_collision_keys(sec: Section, spec_dir: Path, share_dir: Optional[Path] = None,
+                         mount_srdfs: Tuple[Tuple[Path, str], ...] = ()) -> CollisionKeys:
+    """Parse ``collision: {srdf, srdf_prefixes, disabled_pairs, auto_pairs}`` of a robot spec
+    (``sec`` is that section). ``share_dir`` resolves an ``example-robot-data:`` SRDF path;
+    ``mount_srdfs`` are the mounts' SRDFs with their prefixes (read by the caller)."""
     sec.allow(COLLISION_KEYS)
-    srdf = None
-    if sec.has("srdf"):
-        text = sec.string("srdf")
-        if text.startswith("example-robot-data:") and share_dir is not None:  # as robot_file's urdf key
-            srdf = Path(share_dir) / "example-robot-data" / "robots" / text[len("example-robot-data:"):]
-        elif text.startswith("example-robot-data/") and share_dir is not None:
-            srdf = Path(share_dir) / text
-        else:
-            srdf = (Path(spec_dir) / text).resolve()
-        if not srdf.is_file():
-            raise sec.error("srdf", f"SRDF file not found: {srdf}")
+    srdf = resolve_srdf(sec, "srdf", spec_dir, share_dir) if sec.has("srdf") else None
     prefixes = sec.strings("srdf_prefixes", [""])
+    if sec.has("srdf_prefixes") and srdf is None:
+        raise sec.error("srdf_prefixes", "maps the names of collision.srdf, and there is none")
     pairs = parse_disabled_pairs(sec.raw("disabled_pairs", []), sec.file, sec.key("disabled_pairs"))
-    return CollisionKeys(srdf, tuple(prefixes), pairs)
+    return CollisionKeys(srdf, tuple(prefixes), pairs, sec.boolean("auto_pairs", True), tuple(mount_srdfs))
+
+
+def spec_collision_keys(spec: Section, spec_dir: Path, share_dir: Optional[Path] = None) -> CollisionKeys:
+    """The collision keys of a whole robot spec (``spec`` its top-level mapping): its
+    ``collision`` section and the SRDFs of its ``base.mounts``."""
+    mounts = ()
+    if spec.has("base"):
+        mounts = read_mount_srdfs(spec.section("base"), lambda s, key: resolve_srdf(s, key, spec_dir, share_dir))
+    return parse_collision_keys(spec.section("collision", {}), spec_dir, share_dir, mounts)
 
 
 def parse_disabled_pairs(value, file=None, key: str = "disabled_pairs") -> Tuple[Tuple[str, str], ...]:
@@ -203,6 +234,8 @@ def read_srdf_disabled_pairs(path: Path, prefixes: Sequence[str] = ("",)) -> Tup
 
 
 def collision_disabled_pairs(keys: CollisionKeys) -> Tuple[Tuple[str, str], ...]:
-    """All link pairs not checked: the SRDF's (mapped to the prefixes) and the listed ones."""
+    """All link pairs not checked: the SRDF's (mapped to the prefixes), each mount's SRDF's
+    (mapped to its prefix) and the listed ones."""
     srdf = read_srdf_disabled_pairs(keys.srdf, keys.srdf_prefixes) if keys.srdf is not None else ()
-    return srdf + tuple(keys.disabled_pairs)
+    mounts = tuple(p for path, prefix in keys.mount_srdfs for p in read_srdf_disabled_pairs(path, (prefix,)))
+    return srdf + mounts + tuple(keys.disabled_pairs)

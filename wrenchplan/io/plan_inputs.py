@@ -77,8 +77,17 @@ def _spec_mapping(spec, urdf_name: str) -> dict:
         "position_limits": {k: [float(v[0]), float(v[1])] for k, v in dict(spec.position_limits).items()},
         "K_a_bounds": {"min_per_tau_lim": float(spec.K_a_min_per_tau_lim),
                        "max_per_tau_lim": float(spec.K_a_max_per_tau_lim)},
-        "collision": {"disabled_pairs": [list(p) for p in getattr(spec, "disabled_pairs", ())]},
+        "collision": _collision_mapping(spec),
     }
+
+
+def _collision_mapping(spec) -> dict:
+    """The spec's disabled pairs; ``auto_pairs: false`` when it declares none and gets no automatic
+    set-up (opted out, or an SRDF without pairs), so the copy is planned with the same pairs."""
+    out = {"disabled_pairs": [list(p) for p in getattr(spec, "disabled_pairs", ())]}
+    if not out["disabled_pairs"] and not getattr(spec, "uses_auto_pairs", False):
+        out["auto_pairs"] = False
+    return out
 
 
 def planned_urdf_text(model) -> str:

@@ -17,7 +17,7 @@ import re
 import tempfile
 import xml.etree.ElementTree as ET
 from pathlib import Path
-from typing import List, Sequence
+from typing import List, Optional, Sequence
 
 import numpy as np
 
@@ -27,7 +27,8 @@ from ..robot_build.urdf_compose import ComposeError, compose_urdf
 from ..robot_spec import RobotSpec
 from .atomic import write_text_atomic
 from .base_file import read_base, read_frames
-from .environment_file import collision_disabled_pairs, parse_collision_keys
+from .environment_file import collision_disabled_pairs, spec_collision_keys
+from .native_output import native_stdout
 from .schema import Section, load_mapping
 
 KEYS = ("name", "urdf", "package_dirs", "flexible_joints", "K_f", "B_f", "actuated_joints",
@@ -65,16 +66,79 @@ def resolve_urdf(sec: Section, key: str, spec_dir: Path) -> Path:
     return path
 
 
-def unresolved_meshes(urdf_text: str, package_dirs: Sequence[Path]) -> List[str]:
-    """``package://`` mesh URIs of the URDF found under none of ``package_dirs``."""
-    bad = []
-    for mesh in ET.fromstring(urdf_text).iter("mesh"):
-        uri = mesh.get("filename", "")
-        if uri.startswith("package://") and uri not in bad:
-            rel = uri[len("package://"):]
-            if not any((Path(d) / rel).is_file() for d in package_dirs):
-                bad.append(uri)
-    return bad
+def mesh_search_dirs(package_dirs: Sequence[Path]) -> List[Path]:
+    """The folders pinocchio looks a ``package://`` or relative mesh path up in: the package
+    folders, then ``$ROS_PACKAGE_PATH`` and ``$AMENT_PREFIX_PATH/share`` (its ``rosPaths``)."""
+    dirs = [Path(d) for d in package_dirs]
+    dirs += [Path(d) for d in os.environ.get("ROS_PACKAGE_PATH", "").split(os.pathsep) if d]
+    dirs += [Path(d) / "share" for d in os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep) if d]
+    return dirs
+
+
+def mesh_file(uri: str, dirs: Sequence[Path]) -> Optional[Path]:
+    """The file pinocchio loads for the mesh ``uri`` (its ``retrieveResourcePath``), ``None`` if
+    there is none: ``package://`` and ``model://`` under ``dirs``, ``file://`` and absolute
+    paths as given, a relative path under ``dirs`` (not beside the URDF)."""
+    if "://" in uri:
+        scheme, rest = uri.split("://", 1)
+        if scheme in ("package", "model"):
+            candidates = [d / rest for d in dirs]
+        elif scheme == "file":
+            candidates = [Path(rest)]
+        else:
+            raise ValueError(f"pinocchio handles no '{scheme}://' mesh paths (package://, file:// or a path)")
+    elif Path(uri).is_absolute():
+        candidates = [Path(uri)]
+    else:
+        candidates = [d / uri for d in dirs] if uri else []
+    return next((c for c in candidates if c.is_file()), None)
+
+
+def urdf_meshes(urdf_text: str) -> List[tuple]:
+    """``(uri, key)`` of every ``<mesh>`` of the URDF's links, ``key`` naming its element
+    (``link[l3].collision.mesh``, ``link[l3].visual[1].mesh`` for a second visual)."""
+    out = []
+    for link in ET.fromstring(urdf_text).iter("link"):
+        for kind in ("visual", "collision"):
+            elements = link.findall(kind)
+            for i, el in enumerate(elements):
+                for mesh in el.iter("mesh"):
+                    index = f"[{i}]" if len(elements) > 1 else ""
+                    out.append((mesh.get("filename", ""), f"link[{link.get('name', '?')}].{kind}{index}.mesh"))
+    return out
+
+
+def check_meshes(sec: Section, urdf_path: Path, urdf_text: str, package_dirs: Sequence[Path]) -> None:
+    """Every mesh file of the URDF exists, before pinocchio is asked to load it (it prints and
+    goes on, or fails with a message naming no file). A missing ``package://`` mesh is a fault
+    of the spec's ``package_dirs``; any other names the URDF and the link's element."""
+    dirs = mesh_search_dirs(package_dirs)
+    packaged = []
+    for uri, key in urdf_meshes(urdf_text):
+        try:
+            found = mesh_file(uri, dirs)
+        except ValueError as exc:
+            raise InputError(f"mesh '{uri}': {exc}", urdf_path, key) from None
+        if found is not None:
+            continue
+        if uri.startswith(("package://", "model://")):
+            packaged.append((uri, key))
+            continue
+        if not uri:
+            raise InputError("the mesh has no filename", urdf_path, key)
+        if uri.startswith("file://") or Path(uri).is_absolute():
+            where = Path(uri[len("file://"):] if uri.startswith("file://") else uri)
+            raise InputError(f"mesh file not found: {where}", urdf_path, key)
+        hint = ""
+        if (urdf_path.parent / uri).is_file():
+            hint = f"; it is beside the URDF: add '{urdf_path.parent}' to package_dirs of {sec.file}"
+        raise InputError(f"mesh file '{uri}' not found: a relative mesh path is looked up in the package "
+                         f"folders, and none has it (package_dirs of {sec.file}: {[str(d) for d in package_dirs]})"
+                         + hint, urdf_path, key)
+    if packaged:
+        uri, key = packaged[0]
+        raise sec.error("package_dirs", f"{len(packaged)} package:// mesh paths of {urdf_path} are found in no "
+                        f"package folder, e.g. {uri} ({key}) (folders: {[str(p) for p in package_dirs]})")
 
 
 def cache_urdf(name: str, text: str) -> Path:
@@ -123,6 +187,7 @@ def _block_diag(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 def _compose(sec: Section, path: Path, pkgs: list):
     """``(urdf path or None, urdf text or None, base, locked)`` for the spec's model."""
     used_erd = []
+    sources = {}  # URDF file -> its text, for the mesh check
 
     def load(s: Section, key: str) -> str:
         p = resolve_urdf(s, key, path.parent)
@@ -132,6 +197,7 @@ def _compose(sec: Section, path: Path, pkgs: list):
             ET.fromstring(text)
         except (OSError, ET.ParseError) as exc:
             raise s.error(key, f"cannot read the URDF {p}: {exc}") from None
+        sources.setdefault(p, text)
         return text
 
     base = mounts = None
@@ -149,7 +215,7 @@ def _compose(sec: Section, path: Path, pkgs: list):
     composed = base is not None or bool(frames)
     if composed:
         try:
-            text = compose_urdf(sec.string("name", path.stem), base, mounts or (), frames, text)
+            text = compose_urdf(sec.label("name"), base, mounts or (), frames, text)
         except ComposeError as exc:
             raise InputError(str(exc), path, exc.key) from None
     locked = {}
@@ -172,13 +238,11 @@ def _compose(sec: Section, path: Path, pkgs: list):
                 raise table.error(key, f"value {value} of '{name}' is outside its limits [{j.lower}, {j.upper}]")
         text = lock_joints(text, locked)
         composed = True
-    bad = unresolved_meshes(text, pkgs)
-    if bad:
-        raise sec.error("package_dirs", f"{len(bad)} package:// mesh paths are found in no package folder, "
-                        f"e.g. {bad[0]} (folders: {[str(p) for p in pkgs]})")
+    for urdf_path, urdf_text in sources.items():
+        check_meshes(sec, urdf_path, urdf_text, pkgs)
     if not composed:
         return urdf_file, None, base, locked
-    return cache_urdf(sec.string("name", path.stem), text), text, base, locked
+    return cache_urdf(sec.label("name"), text), text, base, locked
 
 
 def read_robot_spec(path: Path) -> RobotSpec:
@@ -216,17 +280,18 @@ def read_robot_spec(path: Path) -> RobotSpec:
         import pinocchio as pin
 
         try:
-            model = pin.buildModelFromXML(text) if text is not None else pin.buildModelFromUrdf(str(urdf))
+            with native_stdout():
+                model = pin.buildModelFromXML(text) if text is not None else pin.buildModelFromUrdf(str(urdf))
         except Exception as exc:  # pinocchio raises ValueError/RuntimeError on bad XML
             raise sec.error("urdf", f"pinocchio cannot load the URDF: {exc}") from None
         actuated = tuple(n for n in list(model.names)[1:] if n not in flex)
+    keys = spec_collision_keys(sec, path.parent, example_robot_data_share())
     return RobotSpec(
-        name=sec.string("name", path.stem), urdf=urdf, package_dirs=tuple(pkgs),
+        name=sec.label("name"), urdf=urdf, package_dirs=tuple(pkgs),
         flexible_joints=tuple(flex), K_f=K_f, B_f=B_f, actuated_joints=actuated,
         support_frame=sec.string("support_frame"), task_frame=sec.string("task_frame"),
         torque_limits=_limits(sec, "torque_limits"), position_limits=_limits(sec, "position_limits"),
         K_a_min_per_tau_lim=kmin, K_a_max_per_tau_lim=kmax, source=str(path),
         urdf_text=text, locked_joints=locked, base_joints=base_joints,
-        disabled_pairs=collision_disabled_pairs(parse_collision_keys(sec.section("collision", {}), path.parent,
-                                                                     example_robot_data_share())),
+        disabled_pairs=collision_disabled_pairs(keys), pairs_declared=keys.declared, auto_pairs=keys.auto_pairs,
     )

@@ -116,6 +116,11 @@ def read_solution(folder_or_file: Path) -> dict:
     if path.is_dir():
         path = path / "solution.json"
     if not path.is_file():
+        from .unreachable_file import no_plan_error, read_unreachable
+
+        unreachable = read_unreachable(path.parent)
+        if unreachable is not None:
+            raise no_plan_error(path.parent, unreachable)
         raise InputError("no solution.json here (run `wrenchplan solve` first)", path)
     try:
         data = json.loads(path.read_text(encoding="utf-8"))

@@ -183,8 +183,10 @@ def solve_point(job: dict) -> dict:
             write_solution(plan, Path(job["plans_dir"]) / str(job["index"]), overwrite=True)
     except ModelMismatch as exc:
         out.update(status="error", message=str(exc), fatal=True)
-    except UnreachableError as exc:
-        out.update(status="unreachable", message=str(exc))
+    except UnreachableError as exc:  # the diagnosed cause: its kind and the key at fault
+        cause = exc.diagnosis.causes[0] if exc.diagnosis is not None and exc.diagnosis.causes else None
+        out.update(status="unreachable", message=str(exc), cause_kind=cause.kind if cause else None,
+                   cause_key=cause.key if cause else exc.key)
     except Exception as exc:  # a point's failure is its status, not the map's
         out.update(status="error", message=f"{type(exc).__name__}: {exc}")
     out["wall_time"] = time.perf_counter() - t0

@@ -41,6 +41,8 @@ from .markdown import figure_path, render_markdown  # noqa: E402
 from .polytope_section import polytope_blocks  # noqa: E402
 from ..io.robot_geometry import load_robot_geometry  # noqa: E402
 from .summary_section import summary_blocks  # noqa: E402
+from .unreachable_section import make_unreachable_report  # noqa: E402
+from ..io.unreachable_file import read_unreachable  # noqa: E402
 
 log = logging.getLogger("wrenchplan")
 OUTPUTS = ("report.html", "report.md", "figures", "scene.glb")
@@ -225,11 +227,15 @@ def build_report(folder: Path, out: Optional[Path] = None, overwrite: bool = Fal
         raise InputError("a map folder without its map.nc (rerun the same `wrenchplan map` command: it resumes and "
                          "writes it)", folder / "map.nc")
     is_map = _is_map_folder(folder)
-    stored = None if is_map else load_plan(folder)
+    unreachable = None if is_map else read_unreachable(folder)
+    stored = None if is_map or unreachable is not None else load_plan(folder)
     found = existing_outputs(out)
     if found and not overwrite:
         raise OutputExists("a report", found[0])
-    files = make_map_report(folder, display_folder) if is_map else make_report(stored, display_folder)
+    if unreachable is not None:
+        files = make_unreachable_report(folder, unreachable, display_folder)
+    else:
+        files = make_map_report(folder, display_folder) if is_map else make_report(stored, display_folder)
     if out.is_dir():
         write_files_atomic(out, files, replace=("figures",))
     else:
