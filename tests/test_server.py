@@ -31,9 +31,8 @@ def wrenchplan(args, server=None, cwd=ROOT, **kw):
                           capture_output=True, text=True, timeout=300, **kw)
 
 
-@pytest.fixture(scope="module")
-def server(tmp_path_factory):
-    folder = tmp_path_factory.mktemp("srv") / "s"
+def start_server(folder: Path) -> subprocess.Popen:
+    """``wrenchplan serve --folder folder`` in a subprocess, once its socket exists."""
     proc = subprocess.Popen([sys.executable, "-c", ENTRY, "serve", "--folder", str(folder)],
                             stderr=subprocess.PIPE, text=True)
     deadline = time.time() + 120
@@ -41,6 +40,13 @@ def server(tmp_path_factory):
         assert proc.poll() is None, proc.stderr.read()
         assert time.time() < deadline, "server did not start"
         time.sleep(0.1)
+    return proc
+
+
+@pytest.fixture(scope="module")
+def server(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("srv") / "s"
+    proc = start_server(folder)
     yield folder
     proc.send_signal(signal.SIGINT)
     assert proc.wait(timeout=30) == 0

@@ -14,7 +14,6 @@ import signal
 import socket
 import struct
 import subprocess
-import sys
 import time
 from collections import OrderedDict
 from contextlib import contextmanager
@@ -24,7 +23,7 @@ from pathlib import Path
 
 import pytest
 
-from test_server import ENTRY
+from test_server import start_server
 from wrenchplan.cli.client import KEY, SOCKET, delegate, fingerprint
 
 SEED = 20  # issue 20
@@ -46,13 +45,7 @@ class Server:
 @pytest.fixture(scope="module")
 def srv(tmp_path_factory):
     folder = tmp_path_factory.mktemp("fuzz") / "s"
-    proc = subprocess.Popen([sys.executable, "-c", ENTRY, "serve", "--folder", str(folder)],
-                            stderr=subprocess.PIPE, text=True)
-    deadline = time.time() + 120
-    while not (folder / SOCKET).exists():
-        assert proc.poll() is None, proc.stderr.read()
-        assert time.time() < deadline, "server did not start"
-        time.sleep(0.1)
+    proc = start_server(folder)
     yield Server(folder, proc)
     if proc.poll() is None and (folder / SOCKET).exists():
         proc.send_signal(signal.SIGINT)
