@@ -151,6 +151,11 @@ def _mm(x: float) -> str:
     return f"{1000.0 * x:.0f} mm"
 
 
+def _mm_up(x: float) -> str:
+    """A lower bound in whole millimetres, rounded up (moving a frame this far is enough)."""
+    return f"{int(np.ceil(1000.0 * x - 1e-9))} mm"
+
+
 HAND_JOINTS = 2  # the moving joints nearest a tool frame whose links count as its hand
 
 
@@ -214,7 +219,7 @@ def collision_causes(model, task, cm, q: np.ndarray, target: str) -> Tuple[Cause
                              f"{link} (a link of the tool {name}) is {_mm(-dist)} into the "
                              f"{'support body' if support else 'task object'}{also} when {name} touches it "
                              f"(allowed {_mm(allowed)}): the frame lies inside its tool; move {name} out along its "
-                             f"z by >= {_mm(need)}", dict(nums, offset=need, allowed=allowed)))
+                             f"z by >= {_mm_up(need)}", dict(nums, offset=need, allowed=allowed)))
         elif kind == ROBOT_OBSTACLE:
             names = [o.name for o in task.environment.obstacles]
             i = names.index(other) if other in names else 0
@@ -231,8 +236,8 @@ def collision_causes(model, task, cm, q: np.ndarray, target: str) -> Tuple[Cause
                 need = c - dist
                 out.append(Cause("collision", robot, frame_key,
                                  f"{link} is {_near(dist)} the {body}{also} (clearance {_mm(c)}) when {name} touches "
-                                 f"it: move the frame {name} out along its z by >= {_mm(need)}, or lower "
-                                 "margins.clearance", dict(nums, offset=need)))
+                                 f"it: move the frame {name} out along its z by >= {_mm_up(need)}"
+                                 + (", or lower margins.clearance" if dist > 0 else ""), dict(nums, offset=need)))
             else:
                 out.append(Cause("collision", str(task.source), "support.point" if support else "task.surface",
                                  f"{link} is {_near(dist)} the {body}{also} (clearance {_mm(c)}) in the pose that "

@@ -1,0 +1,33 @@
+# Stock benchmark (issue 21): two UR5s on an elastic base (robots/stock/dual_ur5.yaml, bare flanges).
+# The right flange pushes on a wall at x = 0.80 m (a drilling-like force simplex sized for the UR5:
+# up to 30 N into the wall, +/-5 N sideways; 28 N m wrists, 5 kg payload) while the left flange props
+# on a wall at x = -0.75 m (frictional point contact, mu = 0.5). Wrenches are applied BY the robot ON
+# the environment (world frame).
+# Expected answer: unreachable, the bare flanges sit inside their wrist housings (tool-frame cause);
+# dual_ur5_tool_wall.yaml is the same task on the corrected spec.
+name: dual_ur5_wall
+robot: ../../robots/stock/dual_ur5.yaml
+task:
+  position: [0.80, 0.0, 1.15]
+  space: force
+  surface: {normal: [1, 0, 0]}           # the task wall (plane through task.position)
+wrench_set:
+  type: simplex
+  nominal: [5.0, 0.0, 0.0]               # N, pushing into the wall (+x)
+  deltas:
+  - [0.0, 0.0, 0.0]
+  - [25, -5, -5]
+  - [25, 5, -5]
+  - [25, -5, 5]
+  - [25, 5, 5]
+support:
+  surface: plane
+  point: [-0.75, 0.0, 1.15]
+  normal: [-1.0, 0.0, 0.0]               # from the robot into the support wall
+  u_axis: [0.0, 1.0, 0.0]
+  u_bounds: [-0.5, 0.5]
+  v_bounds: [-0.4, 0.4]
+  contact_point: [-0.75, 0.0, 1.15]
+contact: {type: friction, rows: 3, mu: 0.5, pyramid_facets: 8}
+margins: {torque: 0.5, contact: 2.0, wrench_ball: 1.0}
+solver: {seed: 0}

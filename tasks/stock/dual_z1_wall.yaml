@@ -1,0 +1,31 @@
+# Stock benchmark (issue 21): two Unitree Z1s on an elastic base (robots/stock/dual_z1.yaml, bare
+# flanges). The right flange pushes on a wall at x = 0.70 m, up to 15 N into it and +/-3 N sideways
+# (sized for the Z1: 2 kg payload, 30 N m joints), while the left flange props on a wall at x = -0.65 m
+# (frictional point contact, mu = 0.5). Wrenches are applied BY the robot ON the environment.
+# Expected answer: unreachable (tool-frame cause); dual_z1_tool_wall.yaml is the corrected variant.
+name: dual_z1_wall
+robot: ../../robots/stock/dual_z1.yaml
+task:
+  position: [0.70, 0.0, 1.25]
+  space: force
+  surface: {normal: [1, 0, 0]}
+wrench_set:
+  type: simplex
+  nominal: [3.0, 0.0, 0.0]
+  deltas:
+  - [0.0, 0.0, 0.0]
+  - [12, -3, -3]
+  - [12, 3, -3]
+  - [12, -3, 3]
+  - [12, 3, 3]
+support:
+  surface: plane
+  point: [-0.65, 0.0, 1.20]
+  normal: [-1.0, 0.0, 0.0]
+  u_axis: [0.0, 1.0, 0.0]
+  u_bounds: [-0.5, 0.5]
+  v_bounds: [-0.4, 0.4]
+  contact_point: [-0.65, 0.0, 1.20]
+contact: {type: friction, rows: 3, mu: 0.5, pyramid_facets: 8}
+margins: {torque: 0.5, contact: 2.0, wrench_ball: 1.0}
+solver: {seed: 0}
