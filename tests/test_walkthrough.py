@@ -135,14 +135,19 @@ def test_walkthrough(tmp_path):
     # step 2's SRDF, declared in the spec: used as it is, no note, the same plan
     spec = yaml.safe_load(TOOL_SPEC.read_text())
     spec["collision"] = {"srdf": str(srdf)}
-    (tmp_path / "declared.yaml").write_text(yaml.safe_dump(spec))
-    task = yaml.safe_load(TOOL_TASK.read_text())
-    task["robot"] = str(tmp_path / "declared.yaml")
-    (tmp_path / "declared_task.yaml").write_text(yaml.safe_dump(task))
-    run("-q", "solve", str(tmp_path / "declared_task.yaml"), "--out", str(tmp_path / "declared"), code=0)
+    run("-q", "solve", str(_task_on(tmp_path, spec, "declared")), "--out", str(tmp_path / "declared"), code=0)
     declared = json.loads((tmp_path / "declared" / "solution.json").read_text())
     assert declared["verdict"]["accepted"] and not declared["verdict"]["notes"]
     assert declared["min_slack"] == pytest.approx(sol["min_slack"], abs=1e-6)
+
+
+def _task_on(tmp_path: Path, spec: dict, stem: str) -> Path:
+    """The walkthrough's corrected task on robot ``spec`` (written to ``tmp_path/<stem>.yaml``)."""
+    (tmp_path / f"{stem}.yaml").write_text(yaml.safe_dump(spec))
+    task = yaml.safe_load(TOOL_TASK.read_text())
+    task["robot"] = str(tmp_path / f"{stem}.yaml")
+    (tmp_path / f"{stem}_task.yaml").write_text(yaml.safe_dump(task))
+    return tmp_path / f"{stem}_task.yaml"
 
 
 def test_the_named_offset_is_a_floor(tmp_path):
@@ -152,11 +157,7 @@ def test_the_named_offset_is_a_floor(tmp_path):
     spec = yaml.safe_load(TOOL_SPEC.read_text())
     for f in spec["frames"]:
         f["xyz"] = [0, 0, 0.039]
-    (tmp_path / "r.yaml").write_text(yaml.safe_dump(spec))
-    task = yaml.safe_load(TOOL_TASK.read_text())
-    task["robot"] = str(tmp_path / "r.yaml")
-    (tmp_path / "t.yaml").write_text(yaml.safe_dump(task))
-    run("-q", "solve", str(tmp_path / "t.yaml"), "--out", str(tmp_path / "o"), code=1)
+    run("-q", "solve", str(_task_on(tmp_path, spec, "floor")), "--out", str(tmp_path / "o"), code=1)
     un = json.loads((tmp_path / "o" / "unreachable.json").read_text())
     assert un["diagnosis"]["error"] < 1e-3  # short by a fraction of a millimetre
     assert any(c["key"] in ("task_frame", "support_frame") for c in un["diagnosis"]["causes"])
