@@ -105,7 +105,7 @@ def test_solve_dual_ur5_with_its_pairs_set_up(dual_ur5, tmp_path):
     assert res.exit_code == 0, res.output
     verdict = json.loads((tmp_path / "o" / "solution.json").read_text())["verdict"]
     assert verdict["status"] == "feasible" and verdict["clearance"]["collision_free"]
-    assert verdict["notes"] == [f"collision pairs set up automatically (no SRDF declared): 6 designed overlaps, 6 never "
+    assert verdict["notes"] == [f"collision pairs set up automatically (no SRDF declared): 6 designed overlaps, 5 never "
                                 f"within 20 mm disabled; `wrenchplan robot {tmp_path / 'ur5.yaml'} --write-srdf FILE` "
                                 "writes them"]
     disabled = {frozenset(d["pair"]): d for d in verdict["clearance"]["auto_pairs"]["disabled"]}

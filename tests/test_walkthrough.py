@@ -97,14 +97,14 @@ def test_walkthrough(tmp_path):
     frames = re.search(r"frames usable as support_frame / task_frame \((\d+)\): (.*)", out)
     assert frames and {"left_tool0", "right_tool0"} <= set(frames.group(2).split(", "))
     assert "support frame moves 0.00 mm, task frame 0.00 mm" in out
-    assert "adjacent 17, designed overlaps (Always) 6, never within 20 mm (Never) 6, checked 91" in out
+    assert "adjacent 17, designed overlaps (Always) 6, never within 20 mm (Never) 5, checked 92" in out
     assert "a solve disables: the automatic set-up's Always and Never pairs (no pairs declared)" in out
     assert re.search(r"Always left_base_link / left_upper_arm_link: in collision in 100.0 %", out)
     for side in ("support frame left_tool0", "task frame right_tool0"):
         assert re.search(rf"WARNING: {side} sits 19 mm inside \w+_wrist_3_link's collision body along its z: "
                          r"put the frame >= 39 mm further out", out)
     assert {p.name for p in (tmp_path / "robot").iterdir()} >= {"robot.png", "robot.urdf", "robot.json"}
-    assert srdf.read_text().count('reason="Always"') == 6 and srdf.read_text().count('reason="Never"') == 6
+    assert srdf.read_text().count('reason="Always"') == 6 and srdf.read_text().count('reason="Never"') == 5
 
     # step 4: the bare flanges are answered unreachable, the cause in the spec's frame keys
     res = run("solve", str(BARE_TASK), "--verify", "--report", "--out", str(tmp_path / "bare"), code=1)
@@ -127,7 +127,7 @@ def test_walkthrough(tmp_path):
     assert verdict["accepted"] and verdict["binding"]["constraint"] == "friction cone"
     assert verdict["clearance"]["collision_free"] and verdict["clearance"]["min_distance"] > 0.030  # "34 mm clear"
     assert verdict["notes"][0].startswith("collision pairs set up automatically (no SRDF declared): "
-                                          "6 designed overlaps, 6 never within 20 mm disabled")
+                                          "6 designed overlaps, 5 never within 20 mm disabled")
     ver = json.loads((tmp_path / "tool" / "verify" / "verify.json").read_text())
     assert ver["verdict"]["status"] == "verified"
     assert ver["simulation"]["max_slip_mm"] < 0.1 and ver["simulation"]["peak_torque_utilization"] < 0.25

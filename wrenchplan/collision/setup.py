@@ -15,7 +15,9 @@ geometry pairs. With the margin ``m`` (the task's clearance, default 0.02 m):
   pair that is always within it (the UR5's ``base_link``/``upper_arm_link`` overlap by 3 mm;
   its ``wrist_1_link``/``wrist_3_link`` capsules are always 11 mm apart) would make every
   configuration infeasible and keep the IK's repulsion pushing: disabled;
-* **Never**: never closer than ``m`` in any sample (the neutral one included): disabled;
+* **Never**: never closer than ``m`` in any sample (the neutral one included), for links on one
+  chain of the tree; links on different branches (two arms) only when never closer than
+  :data:`CROSS_BRANCH_FACTOR` ``m``: disabled;
 * checked: the rest.
 
 A sampled classification can miss a rare close approach of a "Never" pair: 5000 samples
@@ -38,8 +40,13 @@ DEFAULT_SAMPLES = 5000
 DEFAULT_SEED = 0
 DEFAULT_MARGIN = 0.02  # [m], the default of a task's margins.clearance
 ALWAYS_FRACTION = 0.95
+#: links on different branches of the tree (two arms, an arm and the other arm's base) are
+#: "Never" only when never closer than this many margins: their relative pose is the product of
+#: both branches' joints, sampled far more sparsely than one chain's (the dual UR5's end links
+#: came no closer than 56 mm in 5000 samples, yet two arms sharing a workspace can meet)
+CROSS_BRANCH_FACTOR = 10.0
 #: changes whenever the classification would give another result (invalidates the disk cache)
-SETUP_VERSION = "1"
+SETUP_VERSION = "2"
 
 
 @dataclass(frozen=True)
@@ -140,6 +147,21 @@ def sample_configurations(q_lower: np.ndarray, q_upper: np.ndarray, n: int, seed
     return lo + (hi - lo) * np.random.default_rng(seed).random((n, len(lo)))
 
 
+def one_chain(model, a: str, b: str) -> bool:
+    """Are links ``a`` and ``b`` on one chain of the kinematic tree (one's joint an ancestor of,
+    or the same as, the other's)?"""
+    def ancestors(link: str) -> set:
+        j, out = model.frames[model.getFrameId(link)].parentJoint, set()
+        while True:
+            out.add(j)
+            if j == 0:
+                return out
+            j = model.parents[j]
+
+    ja, jb = model.frames[model.getFrameId(a)].parentJoint, model.frames[model.getFrameId(b)].parentJoint
+    return ja in ancestors(b) or jb in ancestors(a)
+
+
 def adjacent_link_pairs(model, geoms: Sequence) -> List[Tuple[str, str]]:
     """The link pairs (with geometry on both sides) that are adjacent."""
     names = [model.frames[g.parentFrame].name for g in geoms]
@@ -199,7 +221,7 @@ def classify_pairs(cm, geoms: Sequence, q_neutral: np.ndarray, q_lower: np.ndarr
     for i, (a, b) in enumerate(names):
         if neutral[i] < margin and close[i] >= always_fraction:
             reason = ALWAYS
-        elif lowest[i] >= margin:
+        elif lowest[i] >= margin * (1.0 if one_chain(cm.model, a, b) else CROSS_BRANCH_FACTOR):
             reason = NEVER
         else:
             reason = CHECKED
