@@ -67,6 +67,118 @@ def imports_of(path: Path) -> set:
 MODULES = {module_name(p): p for p in PKG.rglob("*.py")}
 
 
+def _known(name: str):
+    """The wrenchplan module a dotted name imports (``wrenchplan.a.b`` -> ``"a.b"``; the package
+    itself is ``""``), or its longest known prefix (``wrenchplan.a.b.Name`` -> ``"a.b"``);
+    ``None`` outside wrenchplan."""
+    if name != "wrenchplan" and not name.startswith("wrenchplan."):
+        return None
+    parts = name.split(".")[1:]
+    while parts and ".".join(parts) not in MODULES:
+        parts.pop()
+    return ".".join(parts)
+
+
+def import_graph() -> dict:
+    """``{module: {imported wrenchplan module: line}}`` over every ``import`` / ``from ... import``
+    at any depth (lazy ones too). ``from pkg import name`` imports ``pkg.name`` when that is a
+    module, else ``pkg`` (``pkg/__init__.py`` is module ``pkg``; the package's own is ``""``)."""
+    graph = {}
+    for mod, path in MODULES.items():
+        parts = mod.split(".") if mod else []
+        package = parts if path.name == "__init__.py" else parts[:-1]
+        out = {}
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.Import):
+                for a in node.names:
+                    target = _known(a.name)
+                    if target is not None:
+                        out.setdefault(target, node.lineno)
+            elif isinstance(node, ast.ImportFrom):
+                if node.level == 0:
+                    base = node.module or ""
+                else:
+                    up = package[: len(package) - node.level + 1]
+                    base = ".".join(["wrenchplan", *up, *([node.module] if node.module else [])])
+                target = _known(base)
+                if target is None:
+                    continue
+                for a in node.names:
+                    sub = f"{base}.{a.name}"[len("wrenchplan."):]
+                    out.setdefault(sub if sub in MODULES else target, node.lineno)
+        out.pop(mod, None)
+        graph[mod] = out
+    return graph
+
+
+def import_cycles(graph: dict) -> list:
+    """The strongly connected components of more than one module (Tarjan), each sorted."""
+    index, low, stack, on_stack, found = {}, {}, [], set(), []
+
+    def visit(n):
+        index[n] = low[n] = len(index)
+        stack.append(n)
+        on_stack.add(n)
+        for w in graph[n]:
+            if w not in index:
+                visit(w)
+                low[n] = min(low[n], low[w])
+            elif w in on_stack:
+                low[n] = min(low[n], index[w])
+        if low[n] == index[n]:
+            comp = []
+            while True:
+                w = stack.pop()
+                on_stack.discard(w)
+                comp.append(w)
+                if w == n:
+                    break
+            if len(comp) > 1:
+                found.append(sorted(comp))
+
+    for n in sorted(graph):
+        if n not in index:
+            visit(n)
+    return found
+
+
+def _shortest_cycle(graph: dict, start: str, members: set) -> list:
+    """One shortest import path from ``start`` back to itself inside its component (BFS)."""
+    paths, seen = [[start]], {start}
+    while paths:
+        path = paths.pop(0)
+        for w in sorted(graph[path[-1]]):
+            if w == start:
+                return path + [start]
+            if w in members and w not in seen:
+                seen.add(w)
+                paths.append(path + [w])
+    return [start]
+
+
+def test_import_graph_sees_lazy_and_submodule_imports():
+    """The extractor is not blind: a function-level import and ``from . import submodule``."""
+    graph = import_graph()
+    assert "report.build" in graph["api"]                 # inside write_solution
+    assert "verification.dynamics" in graph["verification.run"]  # ``from . import dynamics``
+    assert "verification" not in graph["verification.run"]
+    assert "api" in graph[""]                             # the package's lazy public API
+
+
+def test_no_import_cycles_lazy_imports_included():
+    """0 import cycles (README "Architecture"): every module can be imported before everything
+    that imports it, function-level imports counted like the others."""
+    graph = import_graph()
+    cycles = import_cycles(graph)
+    lines = []
+    for comp in cycles:
+        members = set(comp)
+        lines.append(" -> ".join(m or "wrenchplan" for m in _shortest_cycle(graph, comp[0], members)))
+        lines += [f"    {m or 'wrenchplan'}:{ln} imports {t or 'wrenchplan'}"
+                  for m in comp for t, ln in sorted(graph[m].items()) if t in members]
+    assert not cycles, "import cycles:\n" + "\n".join(lines)
+
+
 def allowed(mod: str, owners: set) -> bool:
     return any(mod == o or mod.startswith(o + ".") for o in owners)
 

@@ -15,7 +15,7 @@ result types ``Plan``, ``PolytopeCheck``, ``StoredPlan``, ``Verdict``, ``State``
 (and ``wrenchplan --help``) stays fast.
 """
 
-__version__ = "0.2.0"
+from ._version import __version__
 
 _API = ("load_task", "load_robot", "solve", "check", "write_solution", "load_plan", "verify", "write_verification",
         "build_report",

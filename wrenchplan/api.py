@@ -64,16 +64,14 @@ def write_solution(plan: Plan, out_dir, overwrite: bool = False, formats: Iterab
     """Write a results folder atomically (``solution.json``, ``inputs/``, meshes and, with
     ``report``, the report); returns the ``solution.json`` record. The plan must carry its
     unoptimised state (``solve_task(..., unoptimized=True)``, the default)."""
-    from .io.solution_file import write_plan
+    from .io.solution_file import write_solution_folder
 
-    out_dir = Path(out_dir)
-    with atomic_output_dir(out_dir, overwrite) as tmp:  # refuses an existing out_dir unless overwrite
-        record = write_plan(plan, tmp, formats, final_folder=out_dir)
-        if report:
-            from .report.build import build_report
+    def add_report(tmp: Path, final: Path) -> None:
+        from .report.build import build_report
 
-            build_report(tmp, display_folder=out_dir)
-    return record
+        build_report(tmp, display_folder=final)
+
+    return write_solution_folder(plan, out_dir, overwrite, formats, then=add_report if report else None)
 
 
 def write_unreachable(error, out_dir, overwrite: bool = False) -> dict:

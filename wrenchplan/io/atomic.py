@@ -16,12 +16,7 @@ from typing import Iterator, List, Mapping, Sequence
 
 from ..errors import InputError, OutputExists
 from .ownership import check_owned, check_removable, mark, record
-
-
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
+from .replace_file import _umask, atomic_file, write_text_atomic  # noqa: F401 (re-exported)
 
 
 #: the final paths moved into place during the current command (the CLI's Ctrl-C message
@@ -167,26 +162,3 @@ def write_files_atomic(folder: Path, files: Mapping[str, bytes], replace: tuple 
         record(folder, tops)
     finally:
         shutil.rmtree(stage, ignore_errors=True)
-
-
-@contextlib.contextmanager
-def atomic_file(path: Path, suffix: str = "") -> Iterator[Path]:
-    """Yield a temporary sibling path of ``path``; when the block succeeds it replaces ``path``
-    (mode ``0666 & ~umask``), on any exception it is removed and ``path`` is left as it was."""
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=suffix, dir=path.parent)
-    os.close(fd)
-    try:
-        yield Path(tmp)
-        os.chmod(tmp, 0o666 & ~_umask())
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp)
-        raise
-
-
-def write_text_atomic(path: Path, text: str) -> None:
-    """Write a text file through a temporary sibling and ``os.replace``."""
-    with atomic_file(path) as tmp:
-        tmp.write_text(text, encoding="utf-8")

@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Iterable, List, Optional, Sequence
 
 from ..errors import InputError
+from .replace_file import write_text_atomic
 
 MARKER = ".wrenchplan-output.json"
 FORMAT = "wrenchplan-output/1"
@@ -52,8 +53,6 @@ def entries(folder: Path) -> List[str]:
 
 
 def _write(folder: Path, data: dict) -> None:
-    from .atomic import write_text_atomic  # atomic imports this module
-
     write_text_atomic(folder / MARKER, json.dumps(data, indent=1, sort_keys=True) + "\n")
 
 

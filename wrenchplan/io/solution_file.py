@@ -12,7 +12,7 @@ from pathlib import Path
 from typing import Iterable
 
 
-from .. import __version__
+from .._version import __version__
 
 from ..errors import InputError
 from .meshes import FORMATS, write_polytope_meshes
@@ -107,6 +107,23 @@ def write_plan(plan, folder: Path, formats: Iterable[str] = FORMATS, final_folde
     record["unoptimized"]["meshes"] = ["unoptimized/" + n for n in
                                         write_polytope_meshes(plan.unoptimized.mesh_polytopes().values(), sub, formats)]
     (folder / "solution.json").write_text(dumps(record), encoding="utf-8")
+    return record
+
+
+def write_solution_folder(plan, out_dir: Path, overwrite: bool = False, formats: Iterable[str] = FORMATS,
+                          then=None) -> dict:
+    """Write a results folder atomically (:func:`write_plan` into a temporary sibling of
+    ``out_dir``, moved into place at the end; an existing ``out_dir`` is refused unless
+    ``overwrite``); ``then(tmp, out_dir)``, when given, adds to the temporary folder before the
+    move (the API's report: :func:`wrenchplan.api.write_solution`). Returns the
+    ``solution.json`` record."""
+    from .atomic import atomic_output_dir
+
+    out_dir = Path(out_dir)
+    with atomic_output_dir(out_dir, overwrite) as tmp:  # refuses an existing out_dir unless overwrite
+        record = write_plan(plan, tmp, formats, final_folder=out_dir)
+        if then is not None:
+            then(tmp, out_dir)
     return record
 
 

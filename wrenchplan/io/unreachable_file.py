@@ -12,7 +12,7 @@ import json
 from pathlib import Path
 from typing import Optional
 
-from .. import __version__
+from .._version import __version__
 from ..errors import InputError
 from .plan_inputs import relative_to, write_inputs
 from .results import dumps

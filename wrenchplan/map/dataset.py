@@ -16,7 +16,7 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from ..io.atomic import atomic_file
-from .point import STATUSES
+from .statuses import STATUSES
 
 NOT_COMPUTED = -1
 CODES = {name: k for k, name in enumerate(STATUSES)}

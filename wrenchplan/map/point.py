@@ -22,8 +22,7 @@ from pathlib import Path
 from typing import Optional
 
 from ..errors import InputError
-
-STATUSES = ("feasible", "infeasible", "unreachable", "error")
+from .statuses import STATUSES  # noqa: F401 (re-exported: wrenchplan.map.point.STATUSES)
 # Test-only fault hook: when CRASH_ENV is a file path that does not exist yet, the point
 # with index CRASH_AT_ENV (default: any) creates the file and kills its worker (os._exit):
 # one lost worker per map.
@@ -178,9 +177,9 @@ def solve_point(job: dict) -> dict:
                 plan, out["warm"] = cold, ("cold" if plan is None and warm is None else "cold-fallback")
         out.update(plan_record(plan), evaluations_spent=spent)
         if keep:
-            from ..api import write_solution
+            from ..io.solution_file import write_solution_folder  # through io, not the api (no cycle)
 
-            write_solution(plan, Path(job["plans_dir"]) / str(job["index"]), overwrite=True)
+            write_solution_folder(plan, Path(job["plans_dir"]) / str(job["index"]), overwrite=True)
     except ModelMismatch as exc:
         out.update(status="error", message=str(exc), fatal=True)
     except UnreachableError as exc:  # the diagnosed cause: its kind and the key at fault

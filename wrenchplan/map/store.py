@@ -27,6 +27,7 @@ from ..errors import InputError
 from ..io.atomic import check_replaceable, check_writable, resolve_out, write_text_atomic
 from ..io.ownership import mark
 from ..io.results import dumps
+from .statuses import STATUSES
 
 log = logging.getLogger("wrenchplan")
 FORMAT = "wrenchplan-map/1"
@@ -79,8 +80,6 @@ def _number(x, none: bool = True) -> bool:
 def record_problem(rec, stem: str, grid=None) -> Optional[str]:
     """Why ``rec`` (read from ``points/<stem>.json``) is not a point record of ``grid``'s map,
     or ``None``: the fields that go into ``map.nc`` must have their types."""
-    from .point import STATUSES
-
     if not isinstance(rec, dict):
         return "not a point record (unreadable or not a JSON object)"
     i = rec.get("index")

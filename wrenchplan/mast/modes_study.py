@@ -31,7 +31,7 @@ def closed_loop_training(robot: MastRobot, duration: float, seed: int, dt: float
     wrenchplan.mast.controllers) holding its posture against seeded push pulses (50-300 N,
     horizontal, 0.05-0.3 s, every ~1 s) on the stage end and both tools: the mast shapes that
     appear when the controller runs, which an open-loop excitation barely contains."""
-    from . import scenarios as sc
+    from . import scenario_spec as sc  # not .scenarios: it runs a modes study (no cycle)
     from .controllers import default_gains, make_controller
     from .simulation import simulate
 
