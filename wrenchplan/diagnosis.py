@@ -28,6 +28,7 @@ from typing import Mapping, Optional, Sequence, Tuple
 import numpy as np
 
 from .ik import IKResult, IKTarget, solve_pmi_ik
+from .model import joint_path
 
 CAUSES = ("collision", "joint-limit", "reach", "orientation", "units")
 STEPS = 1500  # [steps] per diagnostic IK run
@@ -94,10 +95,16 @@ class Diagnosis:
         return head + (f"; {self.causes[0].message}" if self.causes else "")
 
     def to_dict(self) -> dict:
-        return {"target": self.target, "error": self.error, "unit": self.unit, "errors": dict(self.errors),
+        return {"target": self.target, "what": self.what, "error": self.error, "unit": self.unit,
+                "errors": dict(self.errors),
                 "seeds": self.seeds, "q_best": self.best.tolist(),
                 "q_unblocked": None if self.unblocked is None else self.unblocked.tolist(),
                 "causes": [c.to_dict() for c in self.causes], "seconds": self.seconds}
+
+
+def errors_text(errors: Mapping) -> str:
+    """``{target: error}`` as ``task 0.2441 m, support 1.2e-09 m`` (rotations in rad)."""
+    return ", ".join(f"{k} {v:.4g} {'rad' if 'rotation' in k else 'm'}" for k, v in errors.items())
 
 
 class _Widened:
@@ -165,11 +172,7 @@ def _on_hand(model, link: str, frame: int) -> bool:
     m = model.model
     if not m.existFrame(link):
         return False
-    j, k, chain = m.frames[m.getFrameId(link)].parentJoint, m.frames[frame].parentJoint, []
-    while k > 0 and len(chain) < HAND_JOINTS:
-        chain.append(k)
-        k = m.parents[k]
-    return j in chain
+    return m.frames[m.getFrameId(link)].parentJoint in joint_path(m, m.frames[frame].parentJoint)[:HAND_JOINTS]
 
 
 def _near(d: float) -> str:
@@ -286,10 +289,7 @@ def _arm_root(model, frame: int) -> int:
     """The first actuated joint on the chain from the root to ``frame``."""
     m = model.model
     act = {int(i) for i in model.act_idx}
-    chain, k = [], m.frames[frame].parentJoint
-    while k > 0:
-        chain.append(k)
-        k = m.parents[k]
+    chain = joint_path(m, m.frames[frame].parentJoint)
     for j in reversed(chain):
         if m.joints[j].idx_v in act:
             return j

@@ -50,6 +50,16 @@ class GeometricStiffness:
         return self.gravity + self.contact + self.task
 
 
+
+def joint_path(m: pin.Model, joint: int) -> Tuple[int, ...]:
+    """``joint`` and its ancestors in the kinematic tree, nearest first, up to but without the
+    universe (joint 0)."""
+    out = []
+    while joint > 0:
+        out.append(joint)
+        joint = m.parents[joint]
+    return tuple(out)
+
 class RobotModel:
     """Pinocchio model of the robot plus the spec's partition of joints and frames."""
 

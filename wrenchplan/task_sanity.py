@@ -16,6 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from .errors import InputError
+from .model import joint_path
 from .surface import closest_point
 
 CONTACT_POINT_TOL = 1e-3  # [m] distance of support.contact_point from X_c
@@ -30,13 +31,7 @@ def anchors(model) -> dict:
     q = model.neutral()
     out = {}
     for j in range(1, m.njoints):
-        k, above = m.parents[j], False
-        while k > 0:
-            if m.joints[k].idx_v in act:
-                above = True
-                break
-            k = m.parents[k]
-        if not above:
+        if not any(m.joints[k].idx_v in act for k in joint_path(m, m.parents[j])):
             out[m.names[j]] = model.placement(q, m.getFrameId(m.names[j])).translation.copy()
     return out
 

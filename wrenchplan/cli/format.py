@@ -71,11 +71,12 @@ def plan_table(record: dict, out_dir) -> str:
 
 def unreachable_table(record: dict, out_dir, verify: bool = False) -> str:
     """The diagnosed "unreachable": the headline, each cause with the key at fault, the folder."""
+    from ..diagnosis import errors_text
+
     d = record["diagnosis"]
-    errors = ", ".join(f"{k} {v:.4g} {'rad' if 'rotation' in k else 'm'}" for k, v in d["errors"].items())
     lines = [f"task {record['task_name']} on {record['robot']} -> {out_dir}",
-             f"UNREACHABLE  the {'support hand' if d['target'].startswith('support') else 'tool'} cannot reach its "
-             f"target after {d['seeds']} IK seeds (best errors: {errors})"]
+             f"UNREACHABLE  the {d['what']} cannot reach its target after {d['seeds']} IK seeds (best errors: "
+             f"{errors_text(d['errors'])})"]
     for c in d["causes"]:
         lines.append(f"  {c['kind']:<11} {c['file']}: key '{c['key']}': {c['message']}")
     lines.append(f"diagnosis {d['seconds']:.2f} s; the best IK configuration is in unreachable.json"

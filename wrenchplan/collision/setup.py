@@ -32,6 +32,7 @@ from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
+from ..model import joint_path
 from .pairs import ROBOT_ROBOT, adjacent
 
 ADJACENT, ALWAYS, NEVER, CHECKED = "Adjacent", "Always", "Never", "checked"
@@ -150,16 +151,8 @@ def sample_configurations(q_lower: np.ndarray, q_upper: np.ndarray, n: int, seed
 def one_chain(model, a: str, b: str) -> bool:
     """Are links ``a`` and ``b`` on one chain of the kinematic tree (one's joint an ancestor of,
     or the same as, the other's)?"""
-    def ancestors(link: str) -> set:
-        j, out = model.frames[model.getFrameId(link)].parentJoint, set()
-        while True:
-            out.add(j)
-            if j == 0:
-                return out
-            j = model.parents[j]
-
     ja, jb = model.frames[model.getFrameId(a)].parentJoint, model.frames[model.getFrameId(b)].parentJoint
-    return ja in ancestors(b) or jb in ancestors(a)
+    return ja in (0, *joint_path(model, jb)) or jb in (0, *joint_path(model, ja))
 
 
 def adjacent_link_pairs(model, geoms: Sequence) -> List[Tuple[str, str]]:

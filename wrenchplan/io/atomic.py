@@ -84,13 +84,12 @@ def check_writable(final: Path, overwrite: bool, what: str = "output", layout: S
 
 
 @contextlib.contextmanager
-def atomic_output_dir(final: Path, overwrite: bool = False, kind: str = "output",
-                      patterns: Sequence[str] = ()) -> Iterator[Path]:
+def atomic_output_dir(final: Path, overwrite: bool = False, kind: str = "output") -> Iterator[Path]:
     """Yield a temporary directory that replaces ``final`` only if the block succeeds.
 
     On any exception, ``KeyboardInterrupt`` included, the temporary directory is removed
     and ``final`` is left as it was. The folder gets mode ``0777 & ~umask`` and the marker of
-    a wrenchplan output (:func:`~wrenchplan.io.ownership.mark`, ``kind``, ``patterns``);
+    a wrenchplan output (:func:`~wrenchplan.io.ownership.mark`, of ``kind``) listing what it holds;
     an existing ``final`` is replaced only with ``overwrite`` and only if wrenchplan wrote it.
     """
     shown = Path(final)
@@ -101,7 +100,7 @@ def atomic_output_dir(final: Path, overwrite: bool = False, kind: str = "output"
     try:
         os.chmod(tmp, 0o777 & ~_umask())
         yield tmp
-        mark(tmp, kind, patterns)
+        mark(tmp, kind)
         if os.path.lexists(final):
             check_writable(shown, overwrite)  # again: the folder may have changed meanwhile
             old = final.with_name(f".{final.name}.old-{os.getpid()}")

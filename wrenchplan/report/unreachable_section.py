@@ -10,6 +10,7 @@ from typing import Dict, Optional
 import numpy as np
 
 from ..clearance import collision_model
+from ..diagnosis import errors_text
 from ..io.plan_inputs import input_changes
 from ..io.robot_file import read_robot_spec
 from ..io.robot_geometry import load_robot_geometry
@@ -83,9 +84,9 @@ def make_unreachable_report(folder: Path, record: dict, display_folder: Optional
     lines = [f"{c['kind']}: {c['message']} (key `{c['key']}` of `{Path(c['file']).name}`)" for c in causes]
     lines += [f"input changed since the solve: {c}" for c in input_changes(folder, inputs)]
     doc.add(Banner("unreachable", False, record["message"], lines))
-    errors = ", ".join(f"{k} {v:.4g} {'rad' if 'rotation' in k else 'm'}" for k, v in d["errors"].items())
     doc.add(Heading("Why"), Paragraph(
-        f"No IK seed ({d['seeds']} tried) brought both frames to their targets; the best run's errors: {errors}. "
+        f"No IK seed ({d['seeds']} tried) brought both frames to their targets; the best run's errors: "
+        f"{errors_text(d['errors'])}. "
         "The diagnosis ran the IK again from that run's configuration with one constraint class lifted at a time "
         f"(collision repulsion, joint limits) and measured the reach ({d['seconds']:.2f} s)."),
         Bullets([f"**{c['kind']}** (`{c['key']}`): {c['message']}" for c in causes] or ["no cause found"]))
