@@ -5,6 +5,8 @@ from __future__ import annotations
 import subprocess
 from pathlib import Path
 
+from doc_tables import side_by_side_table
+
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "bench" / "results"
 
@@ -22,7 +24,10 @@ def provenance() -> dict:
 
 
 def publish(out: Path, md: str) -> int:
-    """Write the markdown summary beside ``out`` (the JSON file) and print it."""
+    """Write the markdown summary beside ``out`` (the JSON file) and print it.
+
+    README.md and BENCHMARKS.md quote the JSON, not this summary: after a bench run,
+    ``python bench/render_docs.py`` renders their numbers again (``--check`` lists what differs)."""
     out.with_suffix(".md").write_text(md + "\n")
     print(md)
     print(f"\nwritten {out}")
@@ -56,16 +61,12 @@ def per_task_main(name: str, doc: str, tasks, repeats: int, bench_task, summary_
 def side_by_side_markdown(res: dict, title: str, note: str, extra: tuple, same: str, cells) -> str:
     """The summary of a :func:`per_task_main` bench comparing ``one_process_s`` and ``forked_s``
     per task: ``extra`` column names, ``same`` the name of the equality column, ``cells(t)``
-    their strings for task record ``t`` (the last one yes/no)."""
-    lines = [f"### {title} (median of {res['repeats']}, alternating)", "",
-             f"Load average {res['loadavg_start'][0]:.2f} at start, {res['loadavg_end'][0]:.2f} at end; "
-             f"{res['cpus']} CPUs.{(' ' + note) if note else ''}", "",
-             "| task | one process [s] | forked [s] | speed-up | " + " | ".join((*extra, same)) + " |",
-             "|---|---|---|---|" + "---|" * (len(extra) + 1)]
-    for t in res["tasks"]:
-        lines.append(f"| {t['task']} | {t['one_process_s']:.2f} | {t['forked_s']:.2f} | {t['speedup']:.2f}x | "
-                     + " | ".join(cells(t)) + " |")
-    return "\n".join(lines)
+    their strings for task record ``t`` (the last one yes/no). The table is the docs' one
+    (``doc_tables.side_by_side_table``)."""
+    return "\n".join([f"### {title} (median of {res['repeats']}, alternating)", "",
+                      f"Load average {res['loadavg_start'][0]:.2f} at start, {res['loadavg_end'][0]:.2f} at end; "
+                      f"{res['cpus']} CPUs.{(' ' + note) if note else ''}", "",
+                      *side_by_side_table(res, extra, same, cells)])
 
 
 def apply_overrides(doc: dict, overrides) -> dict:

@@ -1,13 +1,13 @@
 """Ablation of the thesis's central computational claim (Sec. 3.5.2, issue 3).
 
 The active stiffness optimisation (3.34) in two formulations, same COBYLA
-(:func:`wrenchplan.cobyla.minimize_cobyla`), same start, same tolerances, same margins,
-constraint scaling and ``BUFFER`` as :class:`wrenchplan.stiffness_opt.StiffnessProblem`,
+(:func:`wrenchplan.solve.cobyla.minimize_cobyla`), same start, same tolerances, same margins,
+constraint scaling and ``BUFFER`` as :class:`wrenchplan.solve.stiffness_opt.StiffnessProblem`,
 measured side by side in one run:
 
 * **reduced** (wrenchplan): only ``K_a`` (diagonal) is a variable; every evaluation builds
   ``Kbar`` and maps the vertices of ``W_e^d`` through the affine maps ``B_tau``, ``B_c`` of
-  :mod:`wrenchplan.stiffness` (matrix inverses of ``Kbar``, ``J_c Kbar^-1 J_c^T``, ...).
+  :mod:`wrenchplan.statics.stiffness` (matrix inverses of ``Kbar``, ``J_c Kbar^-1 J_c^T``, ...).
 * **direct** (this file only): ``K_a`` plus, per vertex ``i`` of ``W_e^d`` with
   ``df_e,i = f_e,i - f_e* != 0``, the deviations ``dq_i`` (n), ``df_c,i`` (n_c), ``tau'_i``
   (n_a) as variables, with the linear equations of the stiffness analysis as equality
@@ -30,7 +30,7 @@ measured side by side in one run:
   part that grip moments add lies in the span of the constrained Jacobian rows and drops
   out, so ``Kbar^T`` vs ``Kbar`` does not change the blocks in this problem. Per vertex: ``tau_a,i = tau_a* - K_a dq_a,i +
   tau'_i``, ``f_c,i = f_c* + df_c,i``, slacks exactly as
-  :func:`wrenchplan.feasibility.check_response` computes them.
+  :func:`wrenchplan.statics.feasibility.check_response` computes them.
 
   Two quantities of the reduced problem need more than the vertex responses, and get
   extra variable blocks instead of an inverse:
@@ -71,10 +71,10 @@ from pathlib import Path
 
 import numpy as np
 
-from wrenchplan.state_check import load_task_and_model
-from wrenchplan.cobyla import minimize_cobyla
-from wrenchplan.stiffness_opt import BUFFER, StiffnessProblem, solve_stiffness
-from wrenchplan.task_spec import WrenchSet
+from wrenchplan.api import load_task as load_task_and_model
+from wrenchplan.solve.cobyla import minimize_cobyla
+from wrenchplan.solve.stiffness_opt import BUFFER, StiffnessProblem, solve_stiffness
+from wrenchplan.spec.task_spec import WrenchSet
 
 from _common import RESULTS, ROOT, provenance  # noqa: E402
 
@@ -305,7 +305,7 @@ class DirectProblem:
         return tau, f_c, B_tau, B_c
 
     def slacks(self, xK, U) -> np.ndarray:
-        """Slacks ``(N, m)`` as :func:`wrenchplan.feasibility.check_response` computes them."""
+        """Slacks ``(N, m)`` as :func:`wrenchplan.statics.feasibility.check_response` computes them."""
         m, t = self.model, self.task
         mg = t.margins
         tau, f_c, B_tau, B_c = self.vertex_response(xK, U)
@@ -615,7 +615,7 @@ def subset_task(task, keep: int):
 
 def nominal_state(task, model):
     """``(q*, tau_a*, f_c*)``: the configuration stage of ``solve`` (IK + (3.33) rounds)."""
-    from wrenchplan.algorithm import solve_task
+    from wrenchplan.solve.algorithm import solve_task
 
     t0 = time.perf_counter()
     plan = solve_task(task, model)

@@ -26,7 +26,7 @@ sys.path.insert(0, str(ROOT / "bench"))
 
 import wrenchplan.api as wp  # noqa: E402
 from _common import RESULTS, provenance, publish  # noqa: E402
-from wrenchplan.clearance import clearance_summary  # noqa: E402
+from wrenchplan.collision.clearance import clearance_summary  # noqa: E402
 
 TASKS = ("bilateral_I", "bilateral_II", "bilateral_III", "friction_I", "friction_II", "friction_III")
 

@@ -20,10 +20,11 @@ import yaml
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import RESULTS, ROOT, provenance, publish  # noqa: E402
+from doc_tables import diagnosis_table  # noqa: E402
 
-from wrenchplan.algorithm import solve_task  # noqa: E402
+from wrenchplan.solve.algorithm import solve_task  # noqa: E402
 from wrenchplan.errors import UnreachableError  # noqa: E402
-from wrenchplan.state_check import load_task_and_model  # noqa: E402
+from wrenchplan.api import load_task as load_task_and_model  # noqa: E402
 
 PANDA = ROOT / "robots" / "dual_panda.yaml"
 BILATERAL_I = ROOT / "tasks" / "bilateral_I.yaml"
@@ -78,6 +79,12 @@ def bench_case(path: Path, repeats: int) -> dict:
             "diagnosis_s": statistics.median(diag), "diagnosis_max_s": max(diag), "causes": causes}
 
 
+def summary_markdown(res: dict) -> str:
+    """The table is the docs' one (``doc_tables.diagnosis_table``)."""
+    return "\n".join([f"### Diagnosing an unreachable task (median of {res['repeats']}; load "
+                      f"{res['loadavg_start'][0]:.1f}-{res['loadavg_end'][0]:.1f})", "", *diagnosis_table(res)])
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=3)
@@ -91,16 +98,7 @@ def main(argv=None) -> int:
     res["loadavg_end"] = os.getloadavg()
     out = Path(args.out)
     out.write_text(json.dumps(res, indent=1, default=float))
-    lines = [f"### Diagnosing an unreachable task (median of {res['repeats']}; load "
-             f"{res['loadavg_start'][0]:.1f}-{res['loadavg_end'][0]:.1f})", "",
-             "| case | solve to 'unreachable' [s] | of which diagnosis [s] (max) | causes (kind: key) |", "|---|---|---|---|"]
-    for name, c in res["cases"].items():
-        causes = "; ".join(f"{k}: `{key}`" for k, key in c["causes"])
-        lines.append(f"| {name} | {c['solve_to_unreachable_s']:.2f} | {c['diagnosis_s']:.2f} "
-                     f"({c['diagnosis_max_s']:.2f}) | {causes} |")
-    worst = max(c["diagnosis_max_s"] for c in res["cases"].values())
-    lines += ["", f"Largest diagnosis time {worst:.2f} s (goal < 2 s)."]
-    return publish(out, "\n".join(lines))
+    return publish(out, summary_markdown(res))
 
 
 if __name__ == "__main__":

@@ -31,8 +31,8 @@ def _states(plan):
 
 
 def bench_task(name: str, repeats: int) -> dict:
-    from wrenchplan.algorithm import solve_task
-    from wrenchplan.state_check import load_task_and_model
+    from wrenchplan.solve.algorithm import solve_task
+    from wrenchplan.api import load_task as load_task_and_model
 
     task, model = load_task_and_model(ROOT / "tasks" / f"{name}.yaml")
     solve_task(task, model, fork=False)  # model caches built, as in a CLI run after load

@@ -133,7 +133,7 @@ def scenarios(robot):
 
 
 def support(skip_solve):
-    from wrenchplan.algorithm import solve_file
+    from wrenchplan.api import solve_file
 
     out = {}
     for path in sorted(glob.glob(str(ROOT / "tasks" / "mast" / "*.yaml"))):
@@ -177,7 +177,7 @@ def section_figure(rm, st, f_e, f_c, K_a, name):
     import matplotlib.pyplot as plt
     from scipy.spatial import HalfspaceIntersection
 
-    from wrenchplan.wrench_space import torque_halfspaces
+    from wrenchplan.statics.wrench_space import torque_halfspaces
 
     fig, ax = plt.subplots(figsize=(5, 4.5))
     for with_support, style in ((False, "r-"), (True, "b--")):

@@ -3,7 +3,7 @@
 In one run, on one machine, interleaved (A, B, A, B, ...) so that load changes hit both:
 
 (a) wrenchplan for the dual-Panda robot (n = 18: 4 flexible + 14 arm joints, support
-    contact) at a fixed state of a reference task: :func:`wrenchplan.state_check.check_state`,
+    contact) at a fixed state of a reference task: :func:`wrenchplan.solve.check.check_state`,
     i.e. ``K_geo`` (forces fixed in the world), ``Kbar``, both maps ``B_tau``, ``B_c``
     (:func:`compute_stiffness_maps`), the intersection ``W_e^tau``, ``W_e^c``, ``W_e`` with
     vertices (:func:`wrench_polytopes`, qhull) and the vertex inclusion check
@@ -12,7 +12,7 @@ In one run, on one machine, interleaved (A, B, A, B, ...) so that load changes h
     (example-robot-data ``panda.urdf``, fingers locked: 7 arm joints, 3-row position
     Jacobian of ``panda_hand_tcp``, gravity bias) at the right arm's joint values of the state.
 
-The states are obtained at start by :func:`wrenchplan.algorithm.solve_task` (takes ~20 s per
+The states are obtained at start by :func:`wrenchplan.solve.algorithm.solve_task` (takes ~20 s per
 task; ``--state reference`` uses the cheap unoptimised state instead, for development).
 The pieces of (a) are also timed separately so it is clear where the time goes.
 
@@ -42,17 +42,18 @@ with warnings.catch_warnings():  # pycapacity imports numpy.matlib
     warnings.simplefilter("ignore")
     from pycapacity.robot import force_polytope
 
-from wrenchplan.analysis import analyze_state, polytopes_of
-from wrenchplan.state_check import check_state, load_task_and_model
-from wrenchplan.feasibility import check_response
-from wrenchplan.response import TorqueBox, VertexResponse
+from wrenchplan.statics.analysis import analyze_state, polytopes_of
+from wrenchplan.api import load_task as load_task_and_model
+from wrenchplan.solve.check import check_state
+from wrenchplan.statics.feasibility import check_response
+from wrenchplan.statics.response import TorqueBox, VertexResponse
 from wrenchplan.io.robot_file import example_robot_data_share
-import wrenchplan.polytope as wp_polytope
+import wrenchplan.statics.polytope as wp_polytope
 from scipy.spatial import HalfspaceIntersection
 
-from wrenchplan.polytope import chebyshev_center
-from wrenchplan.stiffness import compute_stiffness_maps, effective_stiffness
-from wrenchplan.wrench_space import (box_halfspaces, clip_box, wrench_polytopes,
+from wrenchplan.statics.polytope import chebyshev_center
+from wrenchplan.statics.stiffness import compute_stiffness_maps, effective_stiffness
+from wrenchplan.statics.wrench_space import (box_halfspaces, clip_box, wrench_polytopes,
                                      mapped_contact_halfspaces, torque_halfspaces)
 
 from _common import RESULTS, ROOT, provenance, publish  # noqa: E402
@@ -71,15 +72,15 @@ def panda_fixed_base():
 def get_state(task, model, how: str):
     t0 = time.perf_counter()
     if how == "solve":
-        from wrenchplan.algorithm import solve_task
+        from wrenchplan.solve.algorithm import solve_task
 
         plan = solve_task(task, model)
         st = plan.optimized.state
         info = {"source": "solve_task (optimised plan)", "verdict": plan.verdict.status,
                 "min_slack": plan.verdict.min_slack}
     else:
-        from wrenchplan.seeding import initial_guess
-        from wrenchplan.unoptimized import unoptimized_state
+        from wrenchplan.solve.seeding import initial_guess
+        from wrenchplan.solve.unoptimized import unoptimized_state
 
         st = unoptimized_state(model, task, initial_guess(model, task).q)
         info = {"source": "unoptimised reference state (IK + equilibrium, default K_a)"}

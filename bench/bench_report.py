@@ -32,7 +32,7 @@ def bench_task(name: str, repeats: int) -> dict:
 
 def _bench_task(name: str, repeats: int, tmp: Path) -> dict:
     import wrenchplan.report.build as build
-    from wrenchplan.algorithm import solve_file
+    from wrenchplan.api import solve_file
     from wrenchplan.beside import beside
     from wrenchplan.io.plan_file import load_plan
     from wrenchplan.io.solution_file import write_plan

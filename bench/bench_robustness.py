@@ -29,12 +29,13 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from wrenchplan.state_check import load_task_and_model
+from wrenchplan.api import load_task as load_task_and_model
 from wrenchplan.errors import UnreachableError
 from wrenchplan.io.task_file import task_from_mapping
-from wrenchplan.algorithm import solve_task
+from wrenchplan.solve.algorithm import solve_task
 
 from _common import RESULTS, ROOT, apply_overrides, provenance, publish  # noqa: E402
+from doc_tables import robustness_table  # noqa: E402
 
 REFERENCE = ("bilateral_I", "bilateral_II", "bilateral_III", "friction_I", "friction_II", "friction_III")
 AXES = "xyz"
@@ -124,21 +125,8 @@ def summary_markdown(res: dict) -> str:
         f"Each reference task solved 11 times: as given, with the task position moved +/-1 mm along x, y, z, and with "
         f"`solver.seed` 1-4. Load average {res['loadavg_start'][0]:.2f} at start, {res['loadavg_end'][0]:.2f} at end.",
         "",
-        "| task | verdicts | base min slack | min slack range | spread | max rounds |",
-        "|---|---|---|---|---|---|",
+        *robustness_table(res, flips_at=True),  # the docs' table (bench/doc_tables.py)
     ]
-    for t in res["tasks"]:
-        lines.append(f"| {t['task']} | {', '.join(t['verdicts'])}{'' if t['verdict_stable'] else ' (FLIPS)'} "
-                     f"| {t['base_min_slack']:.3f} {t['unit']} | {t['min_slack_min']:.3f} .. {t['min_slack_max']:.3f} "
-                     f"| {t['min_slack_spread']:.3f} | {t['rounds_max']} |")
-    s = res.get("sweep")
-    if s:
-        lines += ["", f"Sweep of {s['task']} along {s['axis']} from {s['values'][0]:+.2f} to {s['values'][-1]:+.2f} m "
-                      f"({len(s['values'])} positions; F feasible, x infeasible): `{s['pattern']}`; isolated flips: "
-                      f"{len(s['isolated_flips'])}{' at ' + ', '.join(f'{v:+.2f}' for v in s['isolated_flips']) if s['isolated_flips'] else ''}."]
-        lines += ["", "| " + s["axis"] + " [m] | " + " | ".join(f"{v:+.2f}" for v in s["values"]) + " |",
-                  "|---" * (len(s["values"]) + 1) + "|",
-                  "| min slack | " + " | ".join(f"{r['min_slack']:.3f}" for r in s["rows"]) + " |"]
     return "\n".join(lines)
 
 

@@ -32,7 +32,7 @@ sys.path.insert(0, str(ROOT))
 from wrenchplan.io.plan_file import load_plan  # noqa: E402
 from wrenchplan.io.results import jsonable  # noqa: E402
 from wrenchplan.io.solution_file import write_plan  # noqa: E402
-from wrenchplan.algorithm import solve_file  # noqa: E402
+from wrenchplan.api import solve_file  # noqa: E402
 from wrenchplan.verification.plan import VerifyPlan  # noqa: E402
 from wrenchplan.verification.run import SimulationOptions, simulate_plan  # noqa: E402
 

@@ -44,6 +44,7 @@ from pathlib import Path
 from typing import Optional
 
 from _common import RESULTS, ROOT, apply_overrides, provenance, publish  # noqa: E402
+from doc_tables import solve_new_only_table  # noqa: E402
 
 REFERENCE = ("bilateral_I", "bilateral_II", "bilateral_III", "friction_I", "friction_II", "friction_III")
 IMPOSSIBLE = "extra/impossible_wrist"
@@ -56,8 +57,8 @@ root, task_path, repeats = sys.argv[1], sys.argv[2], int(sys.argv[3])
 sys.path.insert(0, root)
 from pathlib import Path
 try:  # this code base
-    from wrenchplan.algorithm import solve_task
-    from wrenchplan.state_check import load_task_and_model
+    from wrenchplan.solve.algorithm import solve_task
+    from wrenchplan.api import load_task as load_task_and_model
 except ImportError:  # the code of commit 311ddaa
     from wrenchplan.solve import solve_task
     from wrenchplan.check import load_task_and_model
@@ -77,7 +78,7 @@ for _ in range(repeats):
 reason = None
 if not runs[-1]["feasible"]:
     try:  # the new code's sound bound, where it applies
-        from wrenchplan.bounds import tool_joint_bound
+        from wrenchplan.solve.bounds import tool_joint_bound
         b = tool_joint_bound(model, task)
         r = None if b is None else b.infeasibility()
         reason = None if r is None else r.message
@@ -216,20 +217,7 @@ def _cell(side: dict) -> str:
 def new_only_markdown(res: dict) -> str:
     lines = [f"### solve: the new code alone (`--new-only`), median of {res['repeats']} runs", "",
              f"Load average {res['loadavg_start'][0]:.2f} at start, {res['loadavg_end'][0]:.2f} at end. Goal: < 1 s / < 1.5 s.", "",
-             "| task | solve_task median [s] | min-max [s] | CLI [s] | import floor [s] | CLI via warm server [s] "
-             "| verdict, min slack | rounds / config / stiffness evals |",
-             "|---|---|---|---|---|---|---|---|"]
-    for t in res["tasks"]:
-        d = t["new"]
-        if "error" in d:
-            lines.append(f"| {t['task']} | error: {d['error'][:60]} | | | | | | |")
-            continue
-        b = d["binding"]
-        lines.append(f"| {t['task']} | {d['wall']['median_s']:.2f} | {d['wall']['min_s']:.2f}-{d['wall']['max_s']:.2f} | "
-                     f"{d['cli']['median_s']:.2f} | {d['cli'].get('import_floor_s', float('nan')):.2f} | "
-                     f"{d['cli'].get('served', {}).get('median_s', float('nan')):.2f} | "
-                     f"{'feasible' if d['feasible'] else 'INFEASIBLE'}, {d['min_slack']:.3f} {b['unit']} ({b['constraint']}) | "
-                     f"{d['rounds']} / {d['config_evaluations']} / {d['stiffness_evaluations']} |")
+             *solve_new_only_table(res)]  # the docs' table (bench/doc_tables.py)
     return "\n".join(lines)
 
 

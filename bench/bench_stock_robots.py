@@ -58,7 +58,7 @@ def robot_facts(task_path: Path) -> dict:
     """What ``wrenchplan robot SPEC`` reports on the task's robot: the frames, the pair classes
     in use, the tool-frame warnings (with the offset they advise)."""
     from wrenchplan.collision.spec_model import collision_summary
-    from wrenchplan.state_check import load_task_and_model
+    from wrenchplan.api import load_task as load_task_and_model
 
     _, model = load_task_and_model(task_path)
     s = collision_summary(model)
@@ -140,7 +140,7 @@ def frame_offsets(task: str) -> dict:
     """The spec frames of the corrected variant's robot that sit on a flange: ``{frame: mm}``."""
     import yaml
 
-    from wrenchplan.state_check import load_task_and_model
+    from wrenchplan.api import load_task as load_task_and_model
 
     _, model = load_task_and_model(TASKS / f"{task}.yaml")
     spec = yaml.safe_load(Path(model.spec.source).read_text()) if getattr(model.spec, "source", None) else {}

@@ -17,11 +17,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from wrenchplan.state_check import load_task_and_model
-from wrenchplan.algorithm import solve_task
-from wrenchplan.stiffness_opt import StiffnessProblem
+from wrenchplan.api import load_task as load_task_and_model
+from wrenchplan.solve.algorithm import solve_task
+from wrenchplan.solve.stiffness_opt import StiffnessProblem
 from wrenchplan.contacts import BilateralContact, FrictionContact
-from wrenchplan.task_spec import Margins
+from wrenchplan.spec.task_spec import Margins
 
 from conftest import TINY_TASK
 

@@ -15,9 +15,9 @@ PKG = Path(__file__).resolve().parents[1] / "wrenchplan"
 
 # the only modules that may import these third-party packages, and why (README "Architecture")
 ALLOWED = {
-    "nlopt": {"cobyla"},
+    "nlopt": {"solve.cobyla"},
     "click": {"cli"},
-    "matplotlib": {"report", "cli", "mast.figures", "map.figures"},
+    "matplotlib": {"report", "mast.figures", "map.figures"},
     "pinocchio": {
         "model",            # the wrapper of model/data for (E), Jacobians, K_geo
         "rotations",        # SO(3) log/Jlog/rpy/quaternion
@@ -25,17 +25,18 @@ ALLOWED = {
         "robot_build",      # URDF composition, locked joints checked against buildReducedModel, gravity sag
         "collision",        # GeometryModel / coal distances
         "verification",     # forward dynamics (ABA), Newton on the full equilibrium
+        "sim",              # the simulation core: ABA, CRBA, frame kinematics, spring contacts
         "mast",             # the Chapter 2 dynamics: CRBA, Coriolis, ABA of the 28-DoF model
         "io.robot_geometry",  # visual meshes through the GeometryModel (for the report)
         "io.environment_file",    # SRDF disabled pairs through pinocchio's parser
-        "ik",               # PMI: crba and integrate on the configuration manifold
-        "seeding",
+        "solve.ik",         # PMI: crba and integrate on the configuration manifold
+        "solve.seeding",
     },
 }
 # packages whose modules must not read or write files or the terminal themselves
-PURE = ("analysis", "stiffness", "polytope", "wrench_space", "feasibility", "verdict", "response",
-        "contacts", "config_problem", "config_terms", "config_opt", "stiffness_opt", "restoration",
-        "unoptimized", "seeding", "surface", "wrench_set", "ik")
+PURE = ("statics", "verdict", "contacts", "surfaces", "solve.config_problem", "solve.config_terms", "solve.config_opt",
+        "solve.stiffness_opt", "solve.restoration", "solve.unoptimized", "solve.seeding", "solve.ik",
+        "solve.bounds", "solve.check", "solve.task_sanity")
 
 
 def module_name(path: Path) -> str:
@@ -159,7 +160,7 @@ def _shortest_cycle(graph: dict, start: str, members: set) -> list:
 def test_import_graph_sees_lazy_and_submodule_imports():
     """The extractor is not blind: a function-level import and ``from . import submodule``."""
     graph = import_graph()
-    assert "report.build" in graph["api"]                 # inside write_solution
+    assert "report.build" in graph["api.library"]         # inside write_solution
     assert "verification.dynamics" in graph["verification.run"]  # ``from . import dynamics``
     assert "verification" not in graph["verification.run"]
     assert "api" in graph[""]                             # the package's lazy public API
@@ -191,8 +192,8 @@ def test_third_party_packages_only_where_the_readme_says(package):
 
 
 def test_io_imports_no_analysis_or_command_layers():
-    layers = ("wrenchplan.state_check", "wrenchplan.state_check", "wrenchplan.verification", "wrenchplan.verification",
-              "wrenchplan.report", "wrenchplan.cli", "wrenchplan.map", "wrenchplan.algorithm", "wrenchplan.algorithm")
+    layers = ("wrenchplan.solve", "wrenchplan.verification", "wrenchplan.report", "wrenchplan.cli", "wrenchplan.map",
+              "wrenchplan.api")
     bad = {m: sorted(i for i in imports_of(p) if i.startswith(layers))
            for m, p in MODULES.items() if m.startswith("io")}
     assert not {m: v for m, v in bad.items() if v}
@@ -214,10 +215,10 @@ def test_pure_modules_touch_no_files_or_terminal():
 
 def test_pure_modules_do_not_reach_back_into_later_stages():
     """The configuration problem does not import the stiffness stage or the solve."""
-    for m in ("config_problem", "config_opt", "config_terms"):
+    for m in ("solve.config_problem", "solve.config_opt", "solve.config_terms"):
         imps = imports_of(MODULES[m])
-        assert not any(i.startswith(("wrenchplan.stiffness_opt", "wrenchplan.algorithm", "wrenchplan.algorithm",
-                                     "wrenchplan.restoration")) for i in imps), m
+        assert not any(i.startswith(("wrenchplan.solve.stiffness_opt", "wrenchplan.solve.algorithm",
+                                     "wrenchplan.solve.restoration")) for i in imps), m
 
 
 def test_no_module_names_a_contact_kind_outside_contacts():
@@ -231,3 +232,94 @@ def test_no_module_names_a_contact_kind_outside_contacts():
             if f"== {kind}" in src or f"!= {kind}" in src:
                 bad.append((m, kind))
     assert not bad, bad
+
+
+def surface_kind_branches(src: str) -> list:
+    """The places in ``src`` that branch on a surface kind's name or class: ``== "plane"``,
+    ``"bar" !=``, ``in ("plane", ...)``, ``isinstance(x, PlaneSurface)`` and the like."""
+    import re
+
+    kinds = r"""(?:"plane"|"bar"|'plane'|'bar')"""
+    patterns = (rf"(?:==|!=)\s*{kinds}", rf"{kinds}\s*(?:==|!=)", rf"\bin\s*[(\[{{]\s*{kinds}",
+                r"isinstance\([^)]*\b(?:PlaneSurface|BarSurface)\b")
+    return [m.group(0) for pat in patterns for m in re.finditer(pat, src)]
+
+
+def test_surface_kind_branch_detector_sees_each_form():
+    """The detector of the next test finds each way of branching on a kind (it is not blind)."""
+    for src in ('if s.kind == "plane":', "if 'bar' != kind:", 'if k in ("bar", "pipe"):',
+                "ok = isinstance(s, (BarSurface, int))", 'isinstance(s, PlaneSurface)'):
+        assert surface_kind_branches(src), src
+    for src in ('TRAJ_KEYS = ("type", "plane", "direction")', 'SURFACE_KINDS[kind]', 'isinstance(s, Surface)'):
+        assert not surface_kind_branches(src), src
+
+
+def test_no_module_names_a_surface_kind_outside_surfaces():
+    """Adding a surface kind touches one module plus a line in ``SURFACE_KINDS``: nobody
+    outside wrenchplan/surfaces/ compares against a kind's name or tests its class."""
+    bad = {}
+    for m, p in MODULES.items():
+        if m == "surfaces" or m.startswith("surfaces."):
+            continue
+        hits = surface_kind_branches(p.read_text(encoding="utf-8"))
+        if hits:
+            bad[m] = hits
+    assert not bad, bad
+
+
+# what a cli module may import from wrenchplan: the api, the errors, and named helpers that
+# only format, parse or set up the process (None: any name); everything else goes through api
+CLI_LIBRARY = {
+    "api": None, "errors": None, "": {"__version__"}, "io.atomic": {"WRITTEN", "begin_command"},
+    "io.results": {"dumps"}, "progress": {"PROGRESS"},
+    "map.point": {"THREAD_VARS"},            # set before numpy is imported (one BLAS thread per map worker)
+    "solve.diagnosis": {"errors_text"}, "statics.slack_groups": {"split_key"},   # text of the tables
+}
+CLI_BANNED = ("matplotlib", "xarray", "netCDF4", "h5netcdf", "scipy", "pinocchio", "coal", "trimesh", "nlopt")
+
+
+def _cli_library_imports(path: Path) -> list:
+    """``(module, name)`` for every wrenchplan import of a cli module outside ``cli``
+    (``name`` None for ``import wrenchplan.x``), and ``(package, None)`` for a banned package."""
+    out = []
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.Import):
+            for a in node.names:
+                out.append((a.name, None))
+        elif isinstance(node, ast.ImportFrom):
+            if node.level == 0:
+                base = node.module or ""
+            else:  # cli/x.py: level 1 is wrenchplan.cli, level 2 wrenchplan
+                up = ["cli"][: 2 - node.level]
+                base = ".".join(["wrenchplan", *up, *([node.module] if node.module else [])])
+            out += [(base, a.name) for a in node.names]
+    return out
+
+
+def test_cli_commands_parse_call_the_api_and_print():
+    """Every cli module imports from wrenchplan only :data:`CLI_LIBRARY` (api, errors and the
+    named formatting/set-up helpers) and its cli siblings, and none of matplotlib, xarray,
+    NetCDF, scipy, pinocchio, trimesh, nlopt; no cli module draws a figure, writes a NetCDF or
+    JSON file or opens an atomic output itself (that is the library's, behind api)."""
+    bad = []
+    cli = {m: p for m, p in MODULES.items() if m == "cli" or m.startswith("cli.")}
+    assert {"cli.solve", "cli.modes", "cli.simulate", "cli.verify", "cli.robot", "cli.map"} <= set(cli)
+    for m, p in sorted(cli.items()):
+        for module, name in _cli_library_imports(p):
+            if module.split(".")[0] in CLI_BANNED:
+                bad.append((m, module))
+                continue
+            if module != "wrenchplan" and not module.startswith("wrenchplan."):
+                continue
+            rel = module[len("wrenchplan."):] if module != "wrenchplan" else ""
+            if rel == "cli" or rel.startswith("cli."):
+                continue
+            if name is None or rel not in CLI_LIBRARY:
+                bad.append((m, module if name is None else f"{module}.{name}"))
+            elif CLI_LIBRARY[rel] is not None and name not in CLI_LIBRARY[rel]:
+                bad.append((m, f"{module}.{name}"))
+        src = p.read_text(encoding="utf-8")
+        for call in (".savefig(", ".to_netcdf(", "atomic_output_dir", "write_text(", "write_bytes("):
+            if call in src:
+                bad.append((m, call))
+    assert not bad, f"cli modules reaching past the api: {bad}"

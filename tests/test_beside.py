@@ -13,7 +13,7 @@ import warnings
 import numpy as np
 import pytest
 
-from wrenchplan.algorithm import solve_task
+from wrenchplan.solve.algorithm import solve_task
 from wrenchplan.beside import beside, can_fork
 from wrenchplan.errors import FrameNotFound, NumericalError
 from wrenchplan.io.task_file import read_task

@@ -1,4 +1,4 @@
-"""The tool-joint bound (wrenchplan.bounds): the same torque in every configuration and for
+"""The tool-joint bound (wrenchplan.solve.bounds): the same torque in every configuration and for
 every K_a, and an impossible task answered infeasible with the binding joint."""
 
 from __future__ import annotations
@@ -9,15 +9,15 @@ import numpy as np
 import pytest
 import yaml
 
-from wrenchplan.analysis import linearize
-from wrenchplan.bounds import tool_joint_bound
+from wrenchplan.statics.analysis import linearize
+from wrenchplan.solve.bounds import tool_joint_bound
 from wrenchplan.io.task_file import read_task
-from wrenchplan.config_opt import polish_equalities
-from wrenchplan.config_problem import ConfigProblem, initial_contact_force
+from wrenchplan.solve.config_opt import polish_equalities
+from wrenchplan.solve.config_problem import ConfigProblem, initial_contact_force
 from wrenchplan.io.task_file import task_from_mapping
-from wrenchplan.seeding import ik_solutions
-from wrenchplan.algorithm import solve_task
-from wrenchplan.restoration import optimize_with_restoration
+from wrenchplan.solve.seeding import ik_solutions
+from wrenchplan.solve.algorithm import solve_task
+from wrenchplan.solve.restoration import optimize_with_restoration
 
 ROOT = Path(__file__).resolve().parents[1]
 IMPOSSIBLE = ROOT / "tasks" / "extra" / "impossible_wrist.yaml"

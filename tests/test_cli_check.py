@@ -11,7 +11,7 @@ import yaml
 from click.testing import CliRunner
 
 from wrenchplan.io.ownership import MARKER
-from wrenchplan.state_check import check_files
+from wrenchplan.api import check_files
 from wrenchplan.cli.main import cli
 from wrenchplan.io.results import check_summary
 

@@ -44,7 +44,7 @@ def test_formats_parsed_once_with_one_message(tmp_path):
 
 
 def test_numerical_failure_exits_3(tmp_path, monkeypatch):
-    import wrenchplan.algorithm as solve_mod
+    import wrenchplan.solve.algorithm as solve_mod
 
     def boom(*a, **k):
         raise SolverError("nlopt failed: roundoff-limited")

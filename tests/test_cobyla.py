@@ -1,4 +1,4 @@
-"""NLopt COBYLA wrapper (wrenchplan/cobyla.py): known optima of small constrained problems
+"""NLopt COBYLA wrapper (wrenchplan/solve/cobyla.py): known optima of small constrained problems
 (hand-computed KKT points, an independent SLSQP solve), infeasible problems reported by
 their violation, the evaluation budget, the best-point bookkeeping, nlopt errors re-raised
 as SolverError, and determinism."""
@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from scipy.optimize import minimize
 
-from wrenchplan.cobyla import CobylaResult, minimize_cobyla
+from wrenchplan.solve.cobyla import CobylaResult, minimize_cobyla
 from wrenchplan.errors import SolverError, WrenchplanError
 
 

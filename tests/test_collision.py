@@ -16,7 +16,7 @@ from wrenchplan.collision.model import HULL_TOL
 from wrenchplan.collision.pairs import ROBOT_OBSTACLE, ROBOT_ROBOT, SUPPORT_TOOL
 from wrenchplan.collision.shapes import environment_shape
 from wrenchplan.environment import Box, Cylinder, Environment, HalfSpace, Panel, signed_distance_point
-from wrenchplan.ik import IKTarget, solve_pmi_ik
+from wrenchplan.solve.ik import IKTarget, solve_pmi_ik
 from wrenchplan.io.environment_file import read_srdf_disabled_pairs
 from wrenchplan.io.robot_file import example_robot_data_share
 
@@ -221,7 +221,7 @@ def test_distances_do_not_depend_on_earlier_queries(dual_panda):
     # pinocchio turns on GJK's cached guess; with it a capsule-cylinder distance depended on
     # the previous query by up to GJK's tolerance (1e-6 m), and the same task solved twice in
     # one process gave other plans
-    from wrenchplan.clearance import collision_model
+    from wrenchplan.collision.clearance import collision_model
     from wrenchplan.io.task_file import read_task
 
     task = read_task(ROOT / "tasks" / "extra" / "impossible_wrist.yaml")
@@ -271,7 +271,7 @@ def test_ik_out_of_reach_stops_once_the_error_levels_off(walls, dual_panda, monk
     """A wall point beyond the left-low corner of the reach (the shipped map's corner): the
     arm creeps against the repulsion without getting closer; the stall rule ends the run long
     before the step budget, at the error the full run reaches (to 2 %)."""
-    import wrenchplan.ik as ik
+    import wrenchplan.solve.ik as ik
 
     targets = [IKTarget(dual_panda.task_frame, np.array([0.85, -0.9, 0.8]), None, "task"),
                IKTarget(dual_panda.support_frame, np.array([-0.7, 0.0, 1.5]), None, "support")]

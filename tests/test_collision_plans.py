@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from wrenchplan.state_check import check_state
+from wrenchplan.solve.check import check_state
 from wrenchplan.io.task_file import read_task
 
 from conftest import ROOT, TINY_STATE, TINY_TASK, equilibrium_state

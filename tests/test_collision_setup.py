@@ -26,7 +26,7 @@ import yaml
 from click.testing import CliRunner
 
 from wrenchplan.cli.robot import robot as robot_cmd
-from wrenchplan.clearance import clearance_summary, collision_model
+from wrenchplan.collision.clearance import clearance_summary, collision_model
 from wrenchplan.collision.geometry import load_collision_geometry
 from wrenchplan.collision.model import CollisionModel
 from wrenchplan.collision.setup import ALWAYS, NEVER, classify_pairs
@@ -39,7 +39,7 @@ from wrenchplan.io.plan_inputs import _spec_mapping
 from wrenchplan.io.robot_file import read_robot_spec
 from wrenchplan.io.srdf_file import srdf_text
 from wrenchplan.model import RobotModel
-from wrenchplan.task_spec import Margins
+from wrenchplan.spec.task_spec import Margins
 from wrenchplan.verdict import Verdict
 
 

@@ -6,9 +6,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from wrenchplan.config_opt import polish_equalities
-from wrenchplan.config_problem import ConfigProblem, initial_contact_force
-from wrenchplan.config_terms import CapacityPenalty, PostureTerm
+from wrenchplan.solve.config_opt import polish_equalities
+from wrenchplan.solve.config_problem import ConfigProblem, initial_contact_force
+from wrenchplan.solve.config_terms import CapacityPenalty, PostureTerm
 from wrenchplan.io.task_file import read_task
 
 from conftest import ROOT, random_q
@@ -60,7 +60,7 @@ def test_cost_terms_add_their_values(dual_panda):
 def test_projection_reaches_the_equalities(dual_panda):
     task = read_task(TASKS / "friction_II.yaml")
     prob = ConfigProblem(dual_panda, task)
-    from wrenchplan.seeding import initial_guess
+    from wrenchplan.solve.seeding import initial_guess
 
     ik = initial_guess(dual_panda, task)
     z0 = prob.pack(ik.q, initial_contact_force(prob, ik.q))
@@ -75,11 +75,11 @@ def test_projection_reaches_the_equalities(dual_panda):
 
 @pytest.mark.parametrize("name", ["bilateral_I", "friction_II", "extra/pipe_grasp_6d"])
 def test_chart_points_lie_on_the_equalities_and_start_tangent(dual_panda, name):
-    from wrenchplan.config_chart import Chart
+    from wrenchplan.solve.config_chart import Chart
 
     task = read_task(TASKS / f"{name}.yaml")
     prob = ConfigProblem(dual_panda, task)
-    from wrenchplan.seeding import initial_guess
+    from wrenchplan.solve.seeding import initial_guess
 
     ik = initial_guess(dual_panda, task)
     z0 = polish_equalities(prob, prob.pack(ik.q, initial_contact_force(prob, ik.q)))
@@ -109,7 +109,7 @@ def test_chart_points_lie_on_the_equalities_and_start_tangent(dual_panda, name):
 
 
 def test_broyden_inverse_update_meets_the_secant_equation_and_solves_a_linear_system():
-    from wrenchplan.config_chart import broyden_inverse_update
+    from wrenchplan.solve.config_chart import broyden_inverse_update
 
     rng = np.random.default_rng(2)
     A = rng.normal(size=(5, 5)) + 5 * np.eye(5)  # F(w) = A w - b

@@ -15,7 +15,7 @@ from click.testing import CliRunner
 
 from wrenchplan.cli.main import cli
 from wrenchplan.collision.pairs import ROBOT_ROBOT, Pair
-from wrenchplan.diagnosis import collision_causes
+from wrenchplan.solve.diagnosis import collision_causes
 from conftest import ROOT, TINY_TASK
 
 PANDA = ROOT / "robots" / "dual_panda.yaml"
@@ -150,10 +150,10 @@ def test_a_task_that_contradicts_its_robot_is_refused_before_the_solve(tmp_path,
 
 
 def test_the_mast_ik_stops_once_on_target_and_at_rest():
-    from wrenchplan.clearance import collision_model
-    from wrenchplan.ik import solve_pmi_ik
-    from wrenchplan.seeding import ik_seeds, ik_targets
-    from wrenchplan.state_check import load_task_and_model
+    from wrenchplan.collision.clearance import collision_model
+    from wrenchplan.solve.ik import solve_pmi_ik
+    from wrenchplan.solve.seeding import ik_seeds, ik_targets
+    from wrenchplan.api import load_task as load_task_and_model
 
     task, model = load_task_and_model(ROOT / "tasks" / "mast" / "friction_wall.yaml")
     cm = collision_model(model, task)

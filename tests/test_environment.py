@@ -14,11 +14,11 @@ from wrenchplan.io.environment_file import (collision_disabled_pairs, parse_coll
                                             read_srdf_disabled_pairs)
 from wrenchplan.io.robot_file import example_robot_data_share
 from wrenchplan.io.schema import Section
-from wrenchplan.task_spec import Surface
+from wrenchplan.surfaces import BarSurface, PlaneSurface
 
 FILE = Path("task.yaml")
-WALL = Surface("plane", np.array([-0.7, 0, 1.5]), np.array([-1.0, 0, 0]), None, np.array([0, 1.0, 0]), (-0.5, 0.5), (-0.4, 0.4))
-BAR = Surface("bar", np.array([-0.6, -0.3, 1.4]), None, np.array([-0.6, 0.3, 1.4]))
+WALL = PlaneSurface(np.array([-0.7, 0, 1.5]), np.array([-1.0, 0, 0]), np.array([0, 1.0, 0]), (-0.5, 0.5), (-0.4, 0.4))
+BAR = BarSurface(np.array([-0.6, -0.3, 1.4]), np.array([-0.6, 0.3, 1.4]))
 TASK = np.array([0.85, -0.05, 1.6])
 
 

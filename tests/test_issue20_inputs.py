@@ -110,7 +110,7 @@ def test_native_output_never_reaches_stdout(tmp_path):
     went there and broke ``solve --json``) stays off stdout and is logged at debug level."""
     script = textwrap.dedent("""
         import ctypes, json, logging, os, sys
-        from wrenchplan.io.native_output import native_stdout
+        from wrenchplan.native import native_stdout
         logging.basicConfig(level=logging.DEBUG, stream=sys.stderr)
         print("before", flush=True)
         with native_stdout("test") as cap:

@@ -60,7 +60,7 @@ def test_local_map_statuses_and_contents(local_map):
     assert out.figures[0].is_file()
     # an independent cold solve of point (0, 0) gives the map's verdict and slack
     from wrenchplan.api import load_robot
-    from wrenchplan.algorithm import solve_task
+    from wrenchplan.solve.algorithm import solve_task
 
     m = load_mapping(TINY_TASK)
     task = task_from_mapping(apply_overrides(m, {"wrench_set.scale": 1.0, "task.position.x": 0.2}), TINY_TASK)

@@ -22,7 +22,6 @@ from hypothesis import strategies as st
 
 from wrenchplan.cli.main import cli
 from wrenchplan.io import atomic, ownership
-from wrenchplan.io.ownership import MARKER
 from wrenchplan.io.schema import is_label, label_from_stem
 from conftest import ROOT, TINY_STATE, TINY_TASK
 
@@ -225,7 +224,7 @@ def test_remains_that_could_not_be_removed_are_named(tmp_path, monkeypatch):
 # -- Ctrl-C says what was written ------------------------------------------------------------------
 
 def test_ctrl_c_in_solve_verify_names_the_plan_it_kept(tmp_path, monkeypatch):
-    import wrenchplan.api
+    import wrenchplan.api.commands
 
     task = user_tree(tmp_path)
     monkeypatch.chdir(task.parent)
@@ -233,7 +232,7 @@ def test_ctrl_c_in_solve_verify_names_the_plan_it_kept(tmp_path, monkeypatch):
     def interrupted(*a, **kw):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(wrenchplan.api, "verify", interrupted)
+    monkeypatch.setattr(wrenchplan.api.commands, "verify", interrupted)
     res = CliRunner().invoke(cli, ["-q", "solve", str(task), "--out", "plan", "--verify"])
     assert res.exit_code == 130
     assert "no output written" not in res.output and "plan" in res.output and "complete" in res.output, res.output

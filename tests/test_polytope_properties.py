@@ -1,5 +1,5 @@
-"""Property tests (hypothesis) of the polytope operations (wrenchplan/polytope.py,
-wrenchplan/wrench_space.py).
+"""Property tests (hypothesis) of the polytope operations (wrenchplan/statics/polytope.py,
+wrenchplan/statics/wrench_space.py).
 
 H- and V-representation are compared by two independent linear programmes (scipy linprog):
 a point is in ``conv(V)`` when a convex combination of ``V`` equals it, and the support
@@ -22,10 +22,10 @@ from hypothesis import strategies as st
 from scipy.optimize import linprog
 
 from wrenchplan.errors import NumericalError
-from wrenchplan.polytope import box_halfspaces, polytope_from_halfspaces, polytope_from_vertices
-from wrenchplan.wrench_set import box_set, degeneracy
-from wrenchplan.response import TorqueBox, VertexResponse
-from wrenchplan.wrench_space import section, wrench_polytopes
+from wrenchplan.statics.polytope import box_halfspaces, polytope_from_halfspaces, polytope_from_vertices
+from wrenchplan.statics.wrench_set import box_set, degeneracy
+from wrenchplan.statics.response import TorqueBox, VertexResponse
+from wrenchplan.statics.wrench_space import section, wrench_polytopes
 
 SETTINGS = settings(max_examples=12, deadline=None, derandomize=True, database=None,
                     suppress_health_check=[HealthCheck.too_slow])

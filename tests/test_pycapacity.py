@@ -25,10 +25,10 @@ from scipy.spatial import ConvexHull
 
 from wrenchplan.io.robot_file import read_robot_spec
 from wrenchplan.model import RobotModel
-from wrenchplan.polytope import polytope_from_halfspaces
-from wrenchplan.robot_spec import RobotSpec
-from wrenchplan.stiffness import compute_stiffness_maps, effective_stiffness
-from wrenchplan.wrench_space import torque_halfspaces
+from wrenchplan.statics.polytope import polytope_from_halfspaces
+from wrenchplan.spec.robot_spec import RobotSpec
+from wrenchplan.statics.stiffness import compute_stiffness_maps, effective_stiffness
+from wrenchplan.statics.wrench_space import torque_halfspaces
 
 from conftest import DATA, PANDA_READY
 

@@ -25,7 +25,7 @@ from click.testing import CliRunner
 from wrenchplan.io.ownership import MARKER
 from wrenchplan.cli.main import cli
 from wrenchplan.io.solution_file import write_plan
-from wrenchplan.algorithm import solve_file
+from wrenchplan.api import solve_file
 
 from conftest import ROOT, TINY_TASK
 
@@ -392,7 +392,7 @@ def test_existing_report_needs_overwrite(tiny_report):
 
 def test_friction_and_6d_figures_build():
     """Paths the reference fixtures do not take: the friction-cone bars and 6D sections."""
-    from wrenchplan.polytope import box_halfspaces, polytope_from_halfspaces
+    from wrenchplan.statics.polytope import box_halfspaces, polytope_from_halfspaces
     from wrenchplan.report.figures_polytopes import figure_sections
     from wrenchplan.report.figures_vertices import figure_vertex_contact
 
@@ -437,7 +437,7 @@ def test_configuration_panels_share_scale_and_limits(tiny_report):
 def test_section_that_misses_the_desired_set_says_so():
     import matplotlib.pyplot as plt
 
-    from wrenchplan.polytope import box_halfspaces, polytope_from_halfspaces
+    from wrenchplan.statics.polytope import box_halfspaces, polytope_from_halfspaces
     from wrenchplan.report.figures_polytopes import figure_sections
     from wrenchplan.report.polytope_draw import NOT_CUT
 

@@ -7,7 +7,7 @@ from __future__ import annotations
 import pytest
 
 import wrenchplan.report.build as build
-from wrenchplan.algorithm import solve_file
+from wrenchplan.api import solve_file
 from wrenchplan.beside import beside, can_fork
 from wrenchplan.io.plan_file import load_plan
 from wrenchplan.io.solution_file import write_plan

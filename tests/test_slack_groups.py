@@ -1,11 +1,11 @@
-"""Constraint groups (:mod:`wrenchplan.slack_groups`): one kind in one unit each, a 6-row grip
+"""Constraint groups (:mod:`wrenchplan.statics.slack_groups`): one kind in one unit each, a 6-row grip
 split into force and moment, the same minima from a slack matrix and from named rows."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from wrenchplan.slack_groups import group_columns, group_key, kind_of, min_by_group, min_over_rows, split_key
+from wrenchplan.statics.slack_groups import group_columns, group_key, kind_of, min_by_group, min_over_rows, split_key
 
 NAMES = ["tau[j1]", "tau[j2]", "f_c[x]", "f_c[y]", "f_c[z]", "m_c[x]", "m_c[y]", "m_c[z]"]
 KINDS = [kind_of(n) for n in NAMES]

@@ -11,7 +11,7 @@ import yaml
 from click.testing import CliRunner
 
 from wrenchplan.cli.main import cli
-from wrenchplan.ik import IKTarget, solve_pmi_ik
+from wrenchplan.solve.ik import IKTarget, solve_pmi_ik
 
 ROOT = Path(__file__).resolve().parents[1]
 TINY_TASK = ROOT / "tests" / "data" / "tiny_task.yaml"

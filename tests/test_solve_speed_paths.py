@@ -9,17 +9,17 @@ import numpy as np
 import pytest
 import yaml
 
-from wrenchplan.analysis import linearize
-from wrenchplan.cobyla import Stall, minimize_cobyla
-from wrenchplan.config_opt import polish_equalities
-from wrenchplan.config_problem import ConfigProblem, initial_contact_force
-from wrenchplan.feasibility import check_response
+from wrenchplan.statics.analysis import linearize
+from wrenchplan.solve.cobyla import Stall, minimize_cobyla
+from wrenchplan.solve.config_opt import polish_equalities
+from wrenchplan.solve.config_problem import ConfigProblem, initial_contact_force
+from wrenchplan.statics.feasibility import check_response
 from wrenchplan.io.task_file import read_task, task_from_mapping
-from wrenchplan.response import TorqueBox, VertexResponse
-from wrenchplan.restoration import optimize_with_restoration
-from wrenchplan.seeding import ik_solutions
-from wrenchplan.feasibility import vertex_slacks
-from wrenchplan.stiffness_opt import StiffnessProblem, default_K_a
+from wrenchplan.statics.response import TorqueBox, VertexResponse
+from wrenchplan.solve.restoration import optimize_with_restoration
+from wrenchplan.solve.seeding import ik_solutions
+from wrenchplan.statics.feasibility import vertex_slacks
+from wrenchplan.solve.stiffness_opt import StiffnessProblem, default_K_a
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -140,10 +140,10 @@ def test_both_coordinates_of_3_33_reach_a_valid_configuration(dual_panda, name):
     """``solver.coordinates``: from the IK start with round 0's terms, the projection and the chart both end on the equalities of
     (3.33) within the inequalities, and COBYLA's best chart point is feasible as COBYLA saw it
     (every chart point meets the equalities, so no residual row is violated)."""
-    from wrenchplan.config_opt import solve_configuration
-    from wrenchplan.config_terms import CapacityPenalty
-    from wrenchplan.seeding import initial_guess
-    from wrenchplan.stiffness_opt import default_K_a
+    from wrenchplan.solve.config_opt import solve_configuration
+    from wrenchplan.solve.config_terms import CapacityPenalty
+    from wrenchplan.solve.seeding import initial_guess
+    from wrenchplan.solve.stiffness_opt import default_K_a
 
     path = ROOT / "tasks" / f"{name}.yaml"
     doc = yaml.safe_load(path.read_text())

@@ -1,4 +1,4 @@
-"""Stiffness maps (wrenchplan/stiffness.py) against a direct solve of the KKT system of
+"""Stiffness maps (wrenchplan/statics/stiffness.py) against a direct solve of the KKT system of
 METHOD.md "What a plan must survive": unknowns (dq, df_c, tau'), equations
 Kbar dq + J_c^T df_c - S_a tau' = -J_e^T df_e, J_c dq = 0, J_e dq = 0, least D^-1-weighted tau'."""
 
@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from wrenchplan.errors import NumericalError
-from wrenchplan.stiffness import compute_stiffness_maps, effective_stiffness
+from wrenchplan.statics.stiffness import compute_stiffness_maps, effective_stiffness
 
 from conftest import random_q
 

@@ -1,4 +1,4 @@
-"""Supporting surfaces (wrenchplan/surface.py): closest point and surface error for planes
+"""Supporting surfaces (wrenchplan/surfaces/): closest point and surface error for planes
 with and without u/v bounds and for bars, against hand computations and brute-force sampling
 of the surface."""
 
@@ -7,8 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from wrenchplan.surface import closest_point, surface_error
-from wrenchplan.task_spec import Surface
+from wrenchplan.surfaces import BarSurface, PlaneSurface, Surface, closest_point, surface_error
 
 # the left support wall of the reference tasks: x = -0.7 m, inward normal -x (robot -> wall)
 WALL_POINT = np.array([-0.7, 0.1, 1.5])
@@ -17,7 +16,7 @@ U = np.array([0.0, 1.0, 0.0])  # v = n x u = (0, 0, -1)
 
 
 def _wall(u_bounds=None, v_bounds=None, u_axis=U):
-    return Surface("plane", WALL_POINT, WALL_NORMAL, None, u_axis, u_bounds, v_bounds)
+    return PlaneSurface(WALL_POINT, WALL_NORMAL, u_axis, u_bounds, v_bounds)
 
 
 def _unit(v):
@@ -30,7 +29,7 @@ def _tilted(u_bounds=None, v_bounds=None):
     n = _unit([0.3, -0.8, 0.5])
     u = np.array([1.0, 0.2, -0.4])
     u = _unit(u - (u @ n) * n)
-    return Surface("plane", np.array([0.2, -0.3, 1.1]), n, None, u, u_bounds, v_bounds)
+    return PlaneSurface(np.array([0.2, -0.3, 1.1]), n, u, u_bounds, v_bounds)
 
 
 def _rect_samples(s: Surface, k: int = 401, pad: float = 0.0):
@@ -137,7 +136,7 @@ def test_points_on_the_surface_have_zero_error():
         assert surface_error(s, p) < 1e-15
 
 
-BAR = Surface("bar", np.array([0.0, 0.0, 1.0]), None, np.array([1.0, 0.0, 1.0]))
+BAR = BarSurface(np.array([0.0, 0.0, 1.0]), np.array([1.0, 0.0, 1.0]))
 
 
 @pytest.mark.parametrize("p,expected,err", [
@@ -155,7 +154,7 @@ def test_bar_hand_computation(p, expected, err):
 
 def test_slanted_bar_against_brute_force_sampling():
     a, b = np.array([0.4, -0.2, 1.3]), np.array([0.9, 0.35, 1.05])  # a 0.78 m pipe
-    bar = Surface("bar", a, None, b)
+    bar = BarSurface(a, b)
     t = np.linspace(0.0, 1.0, 20001)
     S = a + t[:, None] * (b - a)
     h = 0.5 * np.linalg.norm(b - a) / (len(t) - 1)
@@ -174,5 +173,5 @@ def test_slanted_bar_against_brute_force_sampling():
 
 def test_non_unit_normal_gives_the_same_closest_point():
     p = np.array([0.2, 0.3, 1.4])
-    s = Surface("plane", WALL_POINT, 2.0 * WALL_NORMAL)
+    s = PlaneSurface(WALL_POINT, 2.0 * WALL_NORMAL)
     np.testing.assert_allclose(closest_point(s, p), [-0.7, 0.3, 1.4], atol=1e-12)

@@ -32,13 +32,13 @@ import itertools
 import numpy as np
 import pytest
 
-from wrenchplan.analysis import analyze_state, polytopes_of
-from wrenchplan.state_check import load_task_and_model
+from wrenchplan.statics.analysis import analyze_state, polytopes_of
+from wrenchplan.api import load_task as load_task_and_model
 from wrenchplan.errors import NumericalError
 from wrenchplan.model import RobotModel
-from wrenchplan.stiffness import compute_stiffness_maps, effective_stiffness
-from wrenchplan.task_spec import Margins
-from wrenchplan.wrench_set import box_set
+from wrenchplan.statics.stiffness import compute_stiffness_maps, effective_stiffness
+from wrenchplan.spec.task_spec import Margins
+from wrenchplan.statics.wrench_set import box_set
 
 from conftest import TINY_TASK, equilibrium_state
 

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from wrenchplan.feasibility import check_response
-from wrenchplan.response import TorqueBox, VertexResponse
-from wrenchplan.task_spec import Margins
+from wrenchplan.statics.feasibility import check_response
+from wrenchplan.statics.response import TorqueBox, VertexResponse
+from wrenchplan.spec.task_spec import Margins
 from wrenchplan.verdict import STATUSES, Verdict, judge
 
 BIND = {"vertex": 0, "constraint": "tau[j1] upper", "kind": "torque", "slack": 1.5, "unit": "N m"}

@@ -19,11 +19,12 @@ from wrenchplan.contacts import UnilateralContact
 from wrenchplan.errors import InputError
 from wrenchplan.io.results import jsonable
 from wrenchplan.io.solution_file import write_plan
-from wrenchplan.algorithm import solve_file
+from wrenchplan.api import solve_file
 from wrenchplan.state import State
 from wrenchplan.verdict import Verdict
 from wrenchplan.verification.plan import VerifyPlan
-from wrenchplan.verification.run import check_nonlinear, simulate_plan, verify_plan, verify_solution
+from wrenchplan.api import verify as verify_solution
+from wrenchplan.verification.run import check_nonlinear, simulate_plan, verify_plan
 
 from conftest import ROOT, TINY_STATE, TINY_TASK
 

@@ -1,4 +1,4 @@
-"""Closed-loop simulation (wrenchplan/verify/dynamics.py, contact_model.py, controller.py,
+"""Closed-loop simulation of verify (verification/dynamics.py on the wrenchplan/sim core, sim/springs.py, controller.py,
 trajectory.py): energy, rest, static hold vs (E), the PI loop (3.31), stick/slip."""
 
 from __future__ import annotations
@@ -14,8 +14,8 @@ from wrenchplan.api import load_task
 from wrenchplan.io.robot_file import read_robot_spec
 from wrenchplan.model import RobotModel
 from wrenchplan.state import State
-from wrenchplan.stiffness import compute_stiffness_maps, effective_stiffness
-from wrenchplan.verification.contact_model import ContactParams, FrictionContact, SpringContact
+from wrenchplan.statics.stiffness import compute_stiffness_maps, effective_stiffness
+from wrenchplan.sim.springs import ContactParams, CoulombSpring, PoseSpring
 from wrenchplan.verification.controller import ControllerGains, build_controller, feedback_map
 from wrenchplan.verification.dynamics import mechanical_energy, simulate
 from wrenchplan.verification.nonlinear_static import Hold, solve_with_continuation
@@ -44,8 +44,8 @@ def setup(model, make_state, K_a, q=None):
 
 def closed_loop(model, st, maps, p_c, p_e, f_d, steps, K_I=10.0, disturbance=None, wall_k=5e4):
     cp = ContactParams()
-    support = SpringContact.preloaded(cp, p_c, F_C)
-    wall = SpringContact.preloaded(ContactParams(wall_k, 500.0 * np.sqrt(wall_k / 5e4)), p_e, F_E)
+    support = PoseSpring.preloaded(cp, p_c, F_C)
+    wall = PoseSpring.preloaded(ContactParams(wall_k, 500.0 * np.sqrt(wall_k / 5e4)), p_e, F_E)
     ctrl = build_controller(model, st, maps, F_E, p_e, ControllerGains(K_I=K_I))
     run = simulate(model, st.q, np.zeros(model.nv), DT, steps, ctrl, support, wall, f_d, model.spec.B_f,
                    disturbance=disturbance)
@@ -153,7 +153,7 @@ def test_dual_panda_short_hold_smoke(dual_panda, make_equilibrium_state):
 
 
 def test_friction_contact_sticks_then_slides_at_mu_f_n():
-    c = FrictionContact(ContactParams(1e4, 0.0), np.array([-1.0, 0.0, 0.0]), 0.5, np.zeros(3))
+    c = CoulombSpring(ContactParams(1e4, 0.0), np.array([-1.0, 0.0, 0.0]), 0.5, np.zeros(3))
     v = np.zeros(3)
     f = c.force(np.array([-0.002, 0.0005, 0.0]), v)   # f_n = 20 N, k d_t = 5 N < 10 N: stick
     np.testing.assert_allclose(f, [-20.0, 5.0, 0.0])
@@ -171,7 +171,7 @@ def test_friction_contact_sticks_then_slides_at_mu_f_n():
 
 
 def test_preloaded_spring_gives_the_nominal_force_at_the_nominal_point():
-    s = SpringContact.preloaded(ContactParams(5e4, 500.0), np.array([1.0, 2.0, 3.0]), np.array([10.0, -4.0, 2.0]))
+    s = PoseSpring.preloaded(ContactParams(5e4, 500.0), np.array([1.0, 2.0, 3.0]), np.array([10.0, -4.0, 2.0]))
     np.testing.assert_allclose(s.force(np.array([1.0, 2.0, 3.0]), np.zeros(3)), [10.0, -4.0, 2.0])
     np.testing.assert_allclose(s.force(np.array([1.0, 2.0, 3.0]), np.array([0.0, 0.0, 0.01])), [10.0, -4.0, 7.0])
 
@@ -198,7 +198,7 @@ def test_preloaded_6d_spring_gives_the_nominal_wrench_and_a_rotational_stiffness
     p0, R0 = np.array([0.3, -0.2, 1.0]), pin.rpy.rpyToMatrix(0.3, -0.2, 0.5)
     w0 = np.array([10.0, -4.0, 2.0, 0.5, -0.3, 0.2])
     cp = ContactParams(5e4, 500.0, 400.0, 4.0)
-    s = SpringContact.preloaded(cp, p0, w0, R0)
+    s = PoseSpring.preloaded(cp, p0, w0, R0)
     np.testing.assert_allclose(s.wrench(pin.SE3(R0, p0), np.zeros(6)), w0, atol=1e-12)
     dR = pin.exp3(np.array([0.0, 0.0, 1e-3]))                  # 1 mrad about world z
     w = s.wrench(pin.SE3(dR @ R0, p0), np.r_[0, 0, 0, 0, 0, 0.01])

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from scipy.spatial import ConvexHull
 
-from wrenchplan.stiffness import compute_stiffness_maps, effective_stiffness
+from wrenchplan.statics.stiffness import compute_stiffness_maps, effective_stiffness
 from wrenchplan.verification.controller import feedback_map
 from wrenchplan.verification.nonlinear_static import (build_static_problem, hold_at, solve_static,
                                                 solve_with_continuation)

@@ -1,5 +1,5 @@
 """A map point's solve: the warm start (a neighbour's ``q*``) begins (3.33) with the smaller
-initial steps of :data:`~wrenchplan.config_opt.WARM_STEP_SCALE` (``warm_step``) in round 0
+initial steps of :data:`~wrenchplan.solve.config_opt.WARM_STEP_SCALE` (``warm_step``) in round 0
 only, a cold solve is untouched (the same as before the change), and ``unoptimized=False`` (a point that keeps no plan) gives the same
 optimised plan without the unoptimised state."""
 
@@ -12,13 +12,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import wrenchplan.restoration as restoration
-import wrenchplan.seeding as seeding
-from wrenchplan.algorithm import solve_task
+import wrenchplan.solve.restoration as restoration
+import wrenchplan.solve.seeding as seeding
+from wrenchplan.solve.algorithm import solve_task
 from wrenchplan.api import write_solution
-from wrenchplan.config_opt import WARM_STEP_SCALE
+from wrenchplan.solve.config_opt import WARM_STEP_SCALE
 from wrenchplan.io.task_file import read_task
-from wrenchplan.seeding import ik_solutions
+from wrenchplan.solve.seeding import ik_solutions
 from conftest import TINY_TASK
 
 
@@ -93,8 +93,8 @@ def test_warm_step_scales_round_0_of_a_warm_start_only(tiny, cold, monkeypatch):
 def test_step_scale_shrinks_cobylas_first_moves(tiny, cold, monkeypatch):
     """COBYLA's first simplex steps are the initial steps: every point of its first
     ``dim + 1`` evaluations lies within ``step_scale`` times the cold steps of the start."""
-    import wrenchplan.config_opt as config_opt
-    from wrenchplan.config_problem import ConfigProblem
+    import wrenchplan.solve.config_opt as config_opt
+    from wrenchplan.solve.config_problem import ConfigProblem
 
     task, plan = cold
     seen = []

@@ -1,4 +1,4 @@
-"""Desired wrench sets (wrenchplan/wrench_set.py): simplex, vertex, box, cone and sample sets
+"""Desired wrench sets (wrenchplan/statics/wrench_set.py): simplex, vertex, box, cone and sample sets
 against hand computations (vertices, nominal, volumes), and degeneracy detection."""
 
 from __future__ import annotations
@@ -11,8 +11,8 @@ import pytest
 from scipy.spatial import ConvexHull
 
 from wrenchplan.errors import NumericalError
-from wrenchplan.polytope import polytope_from_vertices
-from wrenchplan.wrench_set import box_set, cone_set, degeneracy, sample_set, simplex_set, vertex_set
+from wrenchplan.statics.polytope import polytope_from_vertices
+from wrenchplan.statics.wrench_set import box_set, cone_set, degeneracy, sample_set, simplex_set, vertex_set
 
 NOMINAL = np.array([15.0, 0.0, -5.0])  # [N]
 

@@ -1,4 +1,4 @@
-"""Wrench polytopes (wrenchplan/wrench_space.py, polytope.py, contacts/): the sets agree
+"""Wrench polytopes (wrenchplan/statics/wrench_space.py, polytope.py, contacts/): the sets agree
 with the constraints evaluated directly from B_tau and B_c, the friction pyramid is inscribed
 in the exact cone, and Polytope basics."""
 
@@ -9,11 +9,11 @@ import pytest
 from scipy.spatial import ConvexHull
 
 from wrenchplan.contacts import BilateralContact, FrictionContact, tangent_basis
-from wrenchplan.polytope import box_halfspaces, polytope_from_halfspaces, polytope_from_vertices
-from wrenchplan.stiffness import compute_stiffness_maps, effective_stiffness
-from wrenchplan.wrench_set import box_set
-from wrenchplan.response import TorqueBox, VertexResponse
-from wrenchplan.wrench_space import section, wrench_polytopes
+from wrenchplan.statics.polytope import box_halfspaces, polytope_from_halfspaces, polytope_from_vertices
+from wrenchplan.statics.stiffness import compute_stiffness_maps, effective_stiffness
+from wrenchplan.statics.wrench_set import box_set
+from wrenchplan.statics.response import TorqueBox, VertexResponse
+from wrenchplan.statics.wrench_space import section, wrench_polytopes
 
 from conftest import PANDA_READY, equilibrium_state
 

@@ -1,11 +1,11 @@
 """wrenchplan: task-wrench feasibility planning for a dual-arm robot on a flexible base.
 
-Data flow (thesis Chapter 3, see ``shared/reference/METHOD.md``)::
+Data flow (thesis Chapter 3; the method in the project's words: ``docs/method.md``)::
 
-    task + robot files -> specs (io) -> RobotModel (model) -> PMI IK (ik)
-      -> configuration optimisation (config_opt) -> stiffness optimisation (stiffness_opt)
-      -> stiffness maps (stiffness) -> polytopes (polytope, wrench_space)
-      -> feasibility check (feasibility) -> one verdict (verdict)
+    task + robot files -> specs (io, spec) -> RobotModel (model) -> PMI IK (solve.ik)
+      -> configuration optimisation (solve.config_opt) -> stiffness optimisation (solve.stiffness_opt)
+      -> stiffness maps (statics.stiffness) -> polytopes (statics.polytope, statics.wrench_space)
+      -> feasibility check (statics.feasibility) -> one verdict (verdict)
       -> solution file, meshes, report (io, report, cli)
 
 The public API (:mod:`wrenchplan.api`) is importable from here: ``load_task``,

@@ -7,7 +7,7 @@ object is an optional plane through the task point (or a panel), and further obs
 (half-spaces, panels, boxes, cylinders, capsules) describe the platform's surroundings.
 
 Conventions: world frame, metres. A plane's ``normal`` points *from the robot into the solid*
-(the same direction as the inward contact normal ``n_c`` of METHOD.md), so the solid is
+(the same direction as the inward contact normal ``n_c`` of docs/method.md), so the solid is
 ``{x : normal . (x - point) >= 0}``. Every shape is convex; :func:`signed_distance_point`
 gives the exact signed distance of a point (negative inside), used by the tests as an
 independent reference for the collision library.

@@ -91,7 +91,7 @@ class UnreachableError(InputError):
     (``solve`` writes an ``unreachable`` results folder, exit 1; a map point's status).
 
     Carries the target's name, the best error reached [m] or [rad] and, from the solve,
-    the :class:`~wrenchplan.diagnosis.Diagnosis` with the ``task`` and ``model`` it is of
+    the :class:`~wrenchplan.solve.diagnosis.Diagnosis` with the ``task`` and ``model`` it is of
     (``None`` when raised elsewhere); ``file`` and ``key`` are those of its first cause.
     """
 

@@ -1,6 +1,6 @@
 """The robot model: a thin wrapper of pinocchio's ``model``/``data`` for equation (E).
 
-Conventions (METHOD.md): ``q = [q_f; q_a]`` in the *pinocchio joint order*, with the index
+Conventions (docs/method.md): ``q = [q_f; q_a]`` in the *pinocchio joint order*, with the index
 arrays :attr:`RobotModel.flex_idx` and :attr:`RobotModel.act_idx` playing the role of the
 selection matrices ``S_f`` and ``S_a``. Wrenches are applied *by the robot on the
 environment*, expressed in the world frame at the frame origin, ``[force; moment]``.
@@ -17,8 +17,8 @@ import numpy as np
 import pinocchio as pin
 
 from .errors import FrameNotFound, InputError, JointNotFound
-from .io.native_output import native_stdout
-from .robot_spec import RobotSpec
+from .native import native_stdout
+from .spec.robot_spec import RobotSpec
 
 
 def skew(v: np.ndarray) -> np.ndarray:
@@ -35,7 +35,7 @@ def _world_fixed_correction(J: np.ndarray, w6: np.ndarray) -> np.ndarray:
 
 @dataclass(frozen=True)
 class GeometricStiffness:
-    """Parts of ``K_geo`` (thesis 3.16, METHOD.md sign convention), each ``(n, n)`` [N m/rad].
+    """Parts of ``K_geo`` (thesis 3.16, docs/method.md sign convention), each ``(n, n)`` [N m/rad].
 
     ``gravity = dg/dq``, ``contact = d(J_c^T f_c)/dq``, ``task = d(J_e^T f_e)/dq`` with the
     forces held fixed in the world frame.
@@ -232,7 +232,7 @@ class RobotModel:
     def geometric_stiffness(
         self, q: np.ndarray, f_c: np.ndarray | None, f_e: np.ndarray | None
     ) -> GeometricStiffness:
-        """``K_geo`` parts with the wrenches fixed in the world (METHOD.md, thesis 3.16).
+        """``K_geo`` parts with the wrenches fixed in the world (docs/method.md, thesis 3.16).
 
         Pinocchio's ``computeStaticTorqueDerivatives`` differentiates ``J^T phi`` with the
         local spatial force ``phi`` following the body. For a wrench ``w = [f; m]`` fixed in the

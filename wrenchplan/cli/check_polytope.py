@@ -30,27 +30,16 @@ def check_polytope(task, state, out, overwrite, as_json, no_contact, state_name,
     state, from DIR/inputs/, wherever the folder now is). Exit code 0: feasible,
     1: infeasible, 2: bad input, 3: numerical failure.
     """
-    from ..state_check import check_files, check_stored
-    from ..io.atomic import atomic_output_dir, check_writable
-    from ..io.meshes import write_polytope_meshes
-    from ..io.results import check_summary, dumps
+    from ..api import check_and_write
+    from ..io.results import dumps
     from .format import check_table
 
-    if out is not None:
-        check_writable(Path(out), overwrite)
     if state is None:
         if not Path(task).is_dir():
             raise click.UsageError("give TASK STATE, or one results folder DIR")
-        result, changes = check_stored(Path(task), state_name, with_contact=not no_contact)
-    else:
-        if Path(task).is_dir():
-            raise click.BadParameter("is a folder; give a task file (or the folder alone)", param_hint="TASK")
-        result, changes = check_files(Path(task), Path(state), with_contact=not no_contact), ()
-    summary = check_summary(result)
-    summary["input_changes"] = list(changes)
-    if out is not None:
-        with atomic_output_dir(Path(out), overwrite) as tmp:
-            summary["meshes"] = write_polytope_meshes(result.mesh_polytopes().values(), tmp, formats)
-            (tmp / "check.json").write_text(dumps(summary), encoding="utf-8")
+    elif Path(task).is_dir():
+        raise click.BadParameter("is a folder; give a task file (or the folder alone)", param_hint="TASK")
+    summary, accepted = check_and_write(task, state, out, overwrite, with_contact=not no_contact,
+                                        state_name=state_name, formats=formats)
     click.echo(dumps(summary) if as_json else check_table(summary))
-    sys.exit(0 if result.verdict.accepted else 1)
+    sys.exit(0 if accepted else 1)

@@ -71,7 +71,7 @@ def plan_table(record: dict, out_dir) -> str:
 
 def unreachable_table(record: dict, out_dir, verify: bool = False) -> str:
     """The diagnosed "unreachable": the headline, each cause with the key at fault, the folder."""
-    from ..diagnosis import errors_text
+    from ..solve.diagnosis import errors_text
 
     d = record["diagnosis"]
     lines = [f"task {record['task_name']} on {record['robot']} -> {out_dir}",

@@ -78,7 +78,7 @@ def cli(ctx, verbose: int, quiet: bool) -> None:
     """Task-wrench feasibility planning for a dual-arm robot on a flexible base.
 
     Wrenches are applied by the robot on the environment, in the world frame
-    (see the README and METHOD.md). Exit codes: 0 success, 1 negative verdict,
+    (see the README and docs/method.md). Exit codes: 0 success, 1 negative verdict,
     2 bad input, 3 numerical or internal failure.
     """
     obj = ctx.ensure_object(dict)

@@ -74,7 +74,7 @@ def map_cmd(ctx, task, varies, out, overwrite, workers, scheduler, keep_plans, n
     """
     for var in THREAD_VARS:  # one BLAS thread per worker (before numpy is imported)
         os.environ.setdefault(var, "1")
-    from ..map.run import prepare_map, run_map
+    from ..api import feasibility_map
 
     if out is None:
         raise click.UsageError("--out DIR is required")
@@ -84,12 +84,14 @@ def map_cmd(ctx, task, varies, out, overwrite, workers, scheduler, keep_plans, n
         raise click.BadParameter(f"'{scheduler}' is not a scheduler address (tcp://HOST:PORT or HOST:PORT)",
                                  param_hint="--scheduler")
     quiet = bool(ctx.find_root().obj and ctx.find_root().obj.get("quiet")) or bool(ctx.obj and ctx.obj.get("quiet"))
-    job = prepare_map(task, varies, out, overwrite, warm_start=not no_warm_start, keep_plans=keep_plans,
-                      max_points=max_points, command=_command_line(ctx))
-    already = len(job.store.done(job.grid))
-    if already and not quiet:
-        click.echo(f"map: resuming, {already} of {job.grid.size} points already done", err=True)
-    outcome = run_map(job, workers, scheduler, ProgressLine(job.grid.size, already, quiet))
+
+    def start(total: int, already: int) -> ProgressLine:
+        if already and not quiet:
+            click.echo(f"map: resuming, {already} of {total} points already done", err=True)
+        return ProgressLine(total, already, quiet)
+
+    outcome = feasibility_map(task, varies, out, overwrite, workers, scheduler, warm_start=not no_warm_start,
+                              keep_plans=keep_plans, max_points=max_points, command=_command_line(ctx), start=start)
     c = outcome.counts
     summary = (f"{outcome.map_file}: {outcome.done}/{outcome.total} points "
                f"({c['feasible']} feasible, {c['infeasible']} infeasible, {c['unreachable']} unreachable, "

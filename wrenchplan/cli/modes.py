@@ -2,20 +2,14 @@
 
 from __future__ import annotations
 
-import logging
 import math
-import time
-from pathlib import Path
 
 import click
-import numpy as np
 
-from ..io.atomic import atomic_output_dir, check_writable, default_out
+from ..errors import InputError
 from ..io.results import dumps
-from ..io.robot_file import read_robot_spec
 from .options import json_option, library_errors, out_option, overwrite_option
 
-log = logging.getLogger("wrenchplan")
 # [s] shortest simulated run: at the 1 ms step, a snapshot every 10 ms after a 25 % settle, a
 # run this long gives 7 snapshots (the POD and the velocity estimate need at least 3)
 MIN_DURATION = 0.1
@@ -33,72 +27,7 @@ def _noise(ctx, param, value):
     return value
 
 
-def _summary(st, robot_name: str, seconds: float) -> dict:
-    segs = st.sensing.segments
-    chosen = st.row(st.spec.n_imus)
-    rows = [{
-        "n_imus": r.n_imus,
-        "segments": [segs[k] for k in r.placement.segments],
-        "search": r.placement.search,
-        "trace_C_e_m2": r.placement.cost,
-        "predicted_rms_m": r.predicted_rms,
-        "measured_rms_m": r.measured_rms,
-        "measured_rms_xy_m": r.measured_rms_xy,
-    } for r in st.rows]
-    s = st.spec
-    return {
-        "robot": robot_name,
-        "settings": {"duration_s": s.duration, "validation_duration_s": s.validation_duration, "seed": s.seed,
-                     "modes_r": s.r, "estimator": s.method, "weighted": s.weighted, "training": s.training,
-                     "closed_loop_duration_s": s.closed_loop_duration if s.training == "mixed" else 0.0,
-                     "tilt_noise_rad": s.tilt_std, "rate_noise_rad_s": s.rate_std,
-                     "snapshots": int(st.pod.n_samples)},
-        "singular_values": st.pod.singular_values,
-        "energy_fractions": st.pod.energy_fractions,
-        "energy": {"first_2": st.pod.energy(2), "first_4": st.pod.energy(4),
-                   "thesis_first_2": 0.943, "thesis_first_4": 0.987},
-        "energy_mass_weighted": {"first_2": st.pod_weighted.energy(2), "first_4": st.pod_weighted.energy(4)},
-        "energy_by_training_part": {k: {"first_2": p.energy(2), "first_4": p.energy(4)} for k, p in st.pod_parts.items()},
-        "placement": {"n_imus": s.n_imus, "segments": [segs[k] for k in chosen.placement.segments],
-                      "trace_C_e_m2": chosen.placement.cost},
-        "mast_end_rms_error_m": chosen.measured_rms[s.method],
-        "thesis_rms_error_2_imus_m": 2.82e-3,
-        "mast_end_motion_rms_m": st.psi_rms_motion,
-        "mast_end_velocity_rms_error_m_s": st.velocity_rms,
-        "mast_end_velocity_rms_m_s": st.velocity_motion_rms,
-        "imus": rows,
-        "seconds": seconds,
-    }
-
-
-def _dataset(st, heights, shapes):
-    import xarray as xr
-    segs = list(st.sensing.segments)
-    n = [r.n_imus for r in st.rows]
-    keys = list(st.rows[0].measured_rms)
-    return xr.Dataset(
-        {
-            "singular_values": (("mode",), np.asarray(st.pod.singular_values), {"units": "rad^2"}),
-            "energy_fraction": (("mode",), np.asarray(st.pod.energy_fractions)),
-            "modes": (("joint", "mode"), np.asarray(st.pod.modes)),
-            "mean": (("joint",), np.asarray(st.pod.mean), {"units": "rad"}),
-            "snapshots": (("time", "joint"), st.train.q[:, st.observer.flex_idx], {"units": "rad"}),
-            "H": (("segment", "axis", "joint"), np.asarray(st.sensing.H)),
-            "S": (("axis", "joint"), np.asarray(st.sensing.S), {"units": "m/rad"}),
-            "mode_shape": (("mode4", "height", "axis"), shapes, {"units": "m per unit mode coordinate"}),
-            "psi_true": (("vtime", "axis"), st.psi_true, {"units": "m"}),
-            "psi_est": (("vtime", "axis"), st.psi_est, {"units": "m"}),
-            "measured_rms": (("n_imus", "estimator"), [[r.measured_rms[k] for k in keys] for r in st.rows],
-                             {"units": "m"}),
-            "predicted_rms": (("n_imus", "estimator"), [[r.predicted_rms[k] for k in keys] for r in st.rows],
-                              {"units": "m"}),
-        },
-        coords={"mode": np.arange(1, st.pod.n_f + 1), "time": st.train.t, "vtime": st.validation.t,
-                "segment": segs, "axis": ["x", "y"], "n_imus": n, "estimator": keys, "height": heights,
-                "mode4": np.arange(1, shapes.shape[0] + 1)},
-        attrs={"description": "wrenchplan modes: mast POD (thesis eq. 2.3) and IMU estimation (2.22-2.26)",
-               "chosen_segments": ",".join(segs[k] for k in st.observer.segments)},
-    )
+FLAGS = {"imus": "'--imus'", "modes": "'--modes'"}  # library InputError keys -> options
 
 
 @click.command("modes")
@@ -141,54 +70,24 @@ def modes(robot_spec, out, overwrite, as_json, imus, max_imus, n_modes, estimato
     under pushes, so that an observer built from it serves that controller. Writes summary.json,
     modes.nc and PNG figures to --out (default reports/modes_<robot>). Exit 0, 2 bad input.
     """
-    from ..mast.modes_study import ModesStudySpec, mode_shapes, run_modes_study
-    from ..mast.robot import MAST_SEGMENT_FRAMES, MastRobot
-    from . import modes_figures as figs
+    from ..api import modes_to
 
-    spec_path = Path(robot_spec)
-    spec = read_robot_spec(spec_path)
-    final = Path(out) if out is not None else default_out("reports", f"modes_{spec.name}")
-    check_writable(final, overwrite)
-    robot = MastRobot(spec)
-    n_segments = len(MAST_SEGMENT_FRAMES) - 1  # the segments above the base, one IMU each at most
-    if imus > n_segments:
-        raise click.BadParameter(f"the number of IMUs must be in 1..{n_segments} (one per mast segment), "
-                                 f"got {imus}", param_hint="'--imus'")
-    if n_modes > len(robot.mast):
-        raise click.BadParameter(f"the number of modes must be in 1..{len(robot.mast)} (the mast's flexible "
-                                 f"joints), got {n_modes}", param_hint="'--modes'")
-    study_spec = ModesStudySpec(duration=duration, validation_duration=validation_duration, seed=seed, r=n_modes,
-                                method=estimator, weighted=weighted, tilt_std=math.radians(tilt_noise),
-                                rate_std=math.radians(rate_noise), n_imus=imus,
-                                max_imus=max(imus, min(max_imus, len(robot.mast) // 2)), training=training,
-                                closed_loop_duration=closed_loop_duration)
-    t0 = time.perf_counter()
-    log.info("simulating %.0f s + %.0f s of mast excitation%s ...", duration, validation_duration,
-             f" + {closed_loop_duration:.0f} s closed loop" if training == "mixed" else "")
-    st = run_modes_study(robot, study_spec)
-    summary = _summary(st, spec.name, time.perf_counter() - t0)
-    heights, shapes = mode_shapes(robot, st.pod.modes, 4)
-    with atomic_output_dir(final, overwrite) as tmp:
-        _dataset(st, heights, shapes).to_netcdf(tmp / "modes.nc")
-        base = float(heights[0] - (heights[1] - heights[0]))
-        for name, fig in (
-            ("modes.png", figs.figure_modes(heights, shapes, base, np.asarray(st.pod.energy_fractions))),
-            ("singular_values.png", figs.figure_singular_values(np.asarray(st.pod.singular_values),
-                                                               np.asarray(st.pod.energy_fractions))),
-            ("estimate.png", figs.figure_estimate(
-                st.validation.t, st.psi_true, st.psi_est, [r.n_imus for r in st.rows],
-                {k: [r.measured_rms[k] for r in st.rows] for k in st.rows[0].measured_rms},
-                f"{estimator}, {imus} IMUs")),
-        ):
-            fig.savefig(tmp / name, dpi=110)
-            figs.plt.close(fig)
-        (tmp / "summary.json").write_text(dumps(summary), encoding="utf-8")
-    summary["out"] = str(final)
+    try:
+        run, final = modes_to(robot_spec, out, overwrite, imus=imus, max_imus=max_imus, n_modes=n_modes,
+                              estimator=estimator, weighted=weighted, duration=duration,
+                              validation_duration=validation_duration, training=training,
+                              closed_loop_duration=closed_loop_duration, tilt_noise_deg=tilt_noise,
+                              rate_noise_deg=rate_noise, seed=seed)
+    except InputError as exc:
+        if exc.file is None and exc.key in FLAGS:  # a library key that is one of our options
+            raise click.BadParameter(exc.reason, param_hint=FLAGS[exc.key]) from None
+        raise
+    summary = dict(run.summary, out=str(final))
     if as_json:
         click.echo(dumps(summary))
     else:
         e = summary["energy"]
-        click.echo(f"{spec.name}: energy of 2 / 4 modes {e['first_2']:.4f} / {e['first_4']:.4f} "
+        click.echo(f"{run.robot_name}: energy of 2 / 4 modes {e['first_2']:.4f} / {e['first_4']:.4f} "
                    f"(thesis 0.943 / 0.987)")
         for r in summary["imus"]:
             click.echo(f"  {r['n_imus']} IMU(s) on {', '.join(r['segments'])}: mast-end RMS error "

@@ -6,7 +6,6 @@ from pathlib import Path
 
 import click
 
-from ..report.build import build_report
 from .options import library_errors, out_option, overwrite_option, verbosity_options
 
 
@@ -25,6 +24,8 @@ def report(directory, out, overwrite):
     only with --overwrite. Prints the path of report.html. Exit code 0: written, 2: bad
     input (nothing written), 3: internal failure.
     """
+    from ..api import build_report
+
     files = build_report(Path(directory), None if out is None else Path(out), overwrite)
     html = next(f for f in files if f.name == "report.html")
     click.echo(str(html))

@@ -3,12 +3,10 @@
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import click
 import numpy as np
 
-from ..errors import InputError
 from .options import json_option, library_errors, out_option, overwrite_option, verbosity_options
 
 
@@ -75,41 +73,6 @@ def _finite_any(ctx, param, value):
     return value
 
 
-def draw(model, q0, q1, path: Path, exaggerate: float) -> None:
-    """Skeleton of the neutral (grey) and gravity-loaded (blue) configuration, two views."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from ..robot_build.gravity_sag import joint_points, skeleton
-
-    frames = (model.support_frame, model.task_frame)
-    q1 = q0 + exaggerate * (np.asarray(q1) - q0)
-    label1 = "gravity-loaded" + ("" if exaggerate == 1 else f" (deflection x{exaggerate:g})")
-    fig, axes = plt.subplots(1, 2, figsize=(11, 5.5))
-    for ax, (i, j, name) in zip(axes, ((1, 2, "front view (y-z)"), (0, 2, "side view (x-z)"))):
-        for q, color, label, ls in ((q0, "0.6", "neutral", "--"), (q1, "tab:blue", label1, "-")):
-            for k, s in enumerate(skeleton(model, q, frames)):
-                ax.plot(s[:, i], s[:, j], ls, color=color, lw=1.5, label=label if k == 0 else None)
-            pts = joint_points(model, q)
-            ax.plot(pts[model.flex_idx, i], pts[model.flex_idx, j], "o", color="tab:orange", ms=6,
-                    label="elastic joints" if color != "0.6" else None)
-            for f, c, lab in ((frames[0], "tab:green", "support frame"), (frames[1], "tab:red", "task frame")):
-                p = model.placement(q, f).translation
-                ax.plot(p[i], p[j], "s", color=c, ms=6, label=lab if color != "0.6" else None)
-        ax.set_xlabel("xyz"[i] + " [m]")
-        ax.set_ylabel("z [m]")
-        ax.set_title(name)
-        ax.set_aspect("equal", adjustable="datalim")
-        ax.grid(alpha=0.3)
-    axes[1].legend(loc="best", fontsize=8)
-    fig.suptitle(f"{model.spec.name}: neutral and gravity-loaded configuration")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-
-
 @click.command("robot")
 @click.argument("spec", type=click.Path(dir_okay=False))
 @out_option
@@ -145,47 +108,11 @@ def robot(spec, out, overwrite, as_json, write_srdf, write_pairs, samples, clear
     --overwrite, and only one wrenchplan wrote).
     Exit code 0, or 2 with the file and key on bad input.
     """
-    from ..io.atomic import atomic_output_dir, check_writable, default_out
+    from ..api import describe_robot
     from ..io.results import dumps
-    from ..collision.spec_model import collision_summary
-    from ..io.robot_file import read_robot_spec
-    from ..io.srdf_file import SRDF_MARK, YAML_MARK, check_generated, pairs_yaml_text, srdf_text, write_generated
-    from ..model import RobotModel
-    from ..robot_build.gravity_sag import gravity_loaded
-    from ..robot_build.summary import summarize
 
-    model = RobotModel(read_robot_spec(Path(spec)))
-    out_dir = Path(out) if out is not None else default_out("reports", f"robot_{model.spec.name}")
-    check_writable(out_dir, overwrite)
-    files = [(f, mark, option, fmt) for f, mark, option, fmt in
-             ((write_srdf, SRDF_MARK, "--write-srdf", srdf_text), (write_pairs, YAML_MARK, "--write-pairs", pairs_yaml_text))
-             if f is not None]
-    for f, mark, option, _ in files:
-        check_generated(Path(f), overwrite, mark, option)
-    pairs = collision_summary(model, clearance, samples)
-    if files and pairs.setup is None:
-        raise InputError("the URDF has no <collision> geometry: there are no collision pairs to write",
-                         model.spec.source, "urdf")
-    summary = summarize(model)
-    q0 = model.neutral()
-    loaded = gravity_loaded(model, q0)
-    shift = [float(np.linalg.norm(model.placement(loaded.q, f).translation - model.placement(q0, f).translation))
-             for f in (model.support_frame, model.task_frame)]
-    sag = {"q_f": loaded.q[model.flex_idx], "residual": loaded.residual, "success": loaded.success,
-           "support_shift": shift[0], "task_shift": shift[1]}
-    record = {"robot": summary.name, "spec": str(Path(spec).resolve()), "mass": summary.mass, "com": summary.com,
-              "joints": [{k: v for k, v in vars(r).items() if v is not None} for r in summary.joints],
-              "frames": list(summary.frames), "support_frame": model.spec.support_frame,
-              "task_frame": model.spec.task_frame, "locked_joints": dict(model.spec.locked_joints),
-              "q_neutral": q0, "q_gravity_loaded": loaded.q, "gravity_loaded": sag, "out": str(out_dir),
-              "collision": pairs.to_dict(), "tool_frames": [w.message() for w in pairs.tool_frames],
-              "written": [str(f) for f, *_ in files]}
-    with atomic_output_dir(out_dir, overwrite) as tmp:
-        draw(model, q0, loaded.q, tmp / "robot.png", exaggerate)
-        (tmp / "robot.urdf").write_text(model.urdf_text, encoding="utf-8")
-        (tmp / "robot.json").write_text(dumps(record), encoding="utf-8")
-    for f, mark, option, fmt in files:
-        write_generated(Path(f), fmt(pairs.setup, model.spec.name, model.spec.source), overwrite, mark, option)
-    written = "".join(f"\n-> {f}" for f, *_ in files)
-    click.echo(dumps(record) if as_json else joint_table(summary, sag) + "\n" + collision_table(pairs)
-               + f"\n-> {out_dir}" + written)
+    desc, out_dir = describe_robot(spec, out, overwrite, write_srdf=write_srdf, write_pairs=write_pairs,
+                                   samples=samples, clearance=clearance, exaggerate=exaggerate)
+    written = "".join(f"\n-> {f}" for f in desc.record["written"])
+    click.echo(dumps(desc.record) if as_json else joint_table(desc.summary, desc.sag) + "\n"
+               + collision_table(desc.pairs) + f"\n-> {out_dir}" + written)

@@ -26,8 +26,8 @@ from .client import KEY, SOCKET, default_folder, fingerprint, private
 from .options import BadInput
 
 #: what a solve imports, loaded before the socket opens (the point of the server)
-WARM = ("wrenchplan.api", "wrenchplan.algorithm", "wrenchplan.cli.solve", "wrenchplan.cli.verify",
-        "wrenchplan.cli.check_polytope", "wrenchplan.cli.report", "scipy.optimize", "trimesh")
+WARM = ("wrenchplan.api", "wrenchplan.solve.algorithm", "wrenchplan.report.build", "wrenchplan.cli.solve",
+        "wrenchplan.cli.verify", "wrenchplan.cli.check_polytope", "wrenchplan.cli.report", "scipy.optimize", "trimesh")
 
 
 LOCK = "server.lock"

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import sys
-from pathlib import Path
 
 import click
 
@@ -34,42 +33,15 @@ def solve(task, out, overwrite, as_json, with_report, with_verify, formats):
     configuration and the diagnosed cause, naming the key at fault), 2: bad input, 3:
     numerical or internal failure.
     """
-    from ..api import build_report, load_task, verify, write_solution, write_unreachable, write_verification
-    from ..errors import UnreachableError
-    from ..io.atomic import check_writable, default_out
-    from ..progress import progress
+    from ..api import solve_and_write
     from ..io.results import dumps
-    from ..algorithm import solve_task
     from .format import plan_table, unreachable_table
 
-    task_spec, model = load_task(Path(task))
-    out_dir = Path(out) if out is not None else default_out("reports", task_spec.name)
-    check_writable(out_dir, overwrite)
-    try:
-        plan = solve_task(task_spec, model)
-    except UnreachableError as exc:  # a diagnosed negative verdict: its folder, exit 1
-        if exc.diagnosis is None:
-            raise
-        record = write_unreachable(exc, out_dir, overwrite=overwrite)
-        if with_report:
-            build_report(out_dir, overwrite=True)
-        summary = {k: record[k] for k in ("task_name", "status", "verdict", "feasible", "message")}
-        summary.update(causes=record["diagnosis"]["causes"], out=str(out_dir))
-        click.echo(dumps(summary) if as_json else unreachable_table(record, out_dir, with_verify))
-        sys.exit(1)
-    record = write_solution(plan, out_dir, overwrite=overwrite, formats=formats, report=with_report and not with_verify)
-    verdict = plan.verdict
-    if with_verify:
-        progress("verify: nonlinear statics and closed-loop simulation of the plan")
-        result = verify(out_dir, simulate=True)
-        write_verification(result, out_dir / "verify", overwrite=True)
-        verdict = result.verdict
-        record["verdict"] = verdict.to_dict()
-        if with_report:
-            build_report(out_dir, overwrite=True)
-    summary = {k: record[k] for k in ("task_name", "verdict", "feasible", "min_slack", "binding", "timings", "evaluations")}
-    summary["feasible"] = verdict.accepted
-    summary["out"] = str(out_dir)
-    summary["unoptimized"] = {k: record["unoptimized"][k] for k in ("verdict", "min_slack", "binding")}
-    click.echo(dumps(summary) if as_json else plan_table(record, out_dir))
-    sys.exit(0 if verdict.accepted else 1)
+    run = solve_and_write(task, out, overwrite, formats=formats, with_report=with_report, with_verify=with_verify)
+    if as_json:
+        click.echo(dumps(run.summary))
+    elif run.unreachable:
+        click.echo(unreachable_table(run.record, run.out, with_verify))
+    else:
+        click.echo(plan_table(run.record, run.out))
+    sys.exit(0 if run.accepted else 1)

@@ -2,25 +2,21 @@
 
 from __future__ import annotations
 
-import logging
+import math
 import sys
-from pathlib import Path
 
 import click
-import numpy as np
 
-from ..io.atomic import check_writable
-from ..io.results import dumps
 from ..errors import InputError
-from ..slack_groups import split_key
+from ..io.results import dumps
+from ..statics.slack_groups import split_key
 from .options import json_option, library_errors, out_option, overwrite_option, verbosity_options
 
-log = logging.getLogger("wrenchplan")
 FLAGS = {"samples": "--samples", "state": "--state"}  # library InputError keys -> options
 
 
 def _positive(ctx, param, value):
-    if value is not None and not (value > 0 and np.isfinite(value)):
+    if value is not None and not (value > 0 and math.isfinite(value)):
         raise click.BadParameter("must be finite and > 0", param_hint=f"--{param.name.replace('_', '-')}")
     return value
 
@@ -120,36 +116,24 @@ def verify(folder, samples, seed, simulate, state, dt, support_stiffness, suppor
     Exit code 0: verified, 1: infeasible, fails-nonlinear or fails-simulation (also when the
     simulation cannot model the plan; the static check is still reported), 2: bad input.
     """
-    from ..api import write_verification
-    from ..io.plan_file import VERIFY_FOLDERS
-    from ..verification.contact_model import ContactParams
-    from ..verification.controller import ControllerGains
-    from ..verification.run import SimulationOptions, verify_solution
+    from ..api import verify_and_write
 
     if dt > 0.01:
         raise click.BadParameter("must be <= 0.01 s (a stiff contact needs a small step)", param_hint="--dt")
     for name, value in (("--support-damping", support_damping), ("--wall-damping", wall_damping),
                         ("--rot-damping", rot_damping), ("--ki", K_I),
                         ("--reference-bandwidth", reference_bandwidth)):
-        if value < 0 or not np.isfinite(value):
+        if value < 0 or not math.isfinite(value):
             raise click.BadParameter("must be finite and >= 0", param_hint=name)
-    default_out = Path(folder) / VERIFY_FOLDERS[state]
-    out_dir = Path(out) if out is not None else default_out
-    check_writable(out_dir, overwrite)
-    options = SimulationOptions(dt=dt, support=ContactParams(support_stiffness, support_damping, rot_stiffness,
-                                                             rot_damping),
-                                wall=ContactParams(wall_stiffness, wall_damping, rot_stiffness, rot_damping),
-                                gains=ControllerGains(K_I=K_I, reference_bandwidth=reference_bandwidth),
-                                drilling=not no_drilling)
-    log.info("verify: %s (%s state), %d surface samples%s", folder, state, samples, ", simulating" if simulate else "")
     try:
-        result = verify_solution(Path(folder), samples=samples, simulate=simulate, state=state, seed=seed,
-                                 options=options)
+        summary, result = verify_and_write(
+            folder, out, overwrite, samples=samples, simulate=simulate, state=state, seed=seed,
+            figures=not no_figures, dt=dt, support_stiffness=support_stiffness, support_damping=support_damping,
+            wall_stiffness=wall_stiffness, wall_damping=wall_damping, rot_stiffness=rot_stiffness,
+            rot_damping=rot_damping, K_I=K_I, reference_bandwidth=reference_bandwidth, drilling=not no_drilling)
     except InputError as exc:
         if exc.file is None and exc.key in FLAGS:  # a library key that is one of our options
             raise click.BadParameter(exc.reason, param_hint=FLAGS[exc.key]) from None
         raise
-    summary = write_verification(result, out_dir, overwrite, figures=not no_figures)
-    summary["out"] = str(out_dir)
     click.echo(dumps(summary) if as_json else _table(summary))
     sys.exit(0 if result.verdict.accepted else 1)

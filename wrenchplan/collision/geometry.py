@@ -8,7 +8,7 @@ from typing import List, Tuple
 import pinocchio as pin
 
 from ..errors import InputError
-from ..io.native_output import native_stdout
+from ..native import native_stdout
 
 
 def _one_line(exc: Exception) -> str:

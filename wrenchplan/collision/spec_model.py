@@ -69,7 +69,7 @@ def collision_model_for_spec(robot, environment=None, clearance: float = DEFAULT
                              contact_depth: float = DEFAULT_CONTACT_DEPTH) -> CollisionModel:
     """The :class:`~wrenchplan.collision.CollisionModel` of ``robot`` in ``environment`` with the
     spec's pairs disabled (``spec.disabled_pairs``), plus, when the spec declares none and does
-    not opt out (:attr:`~wrenchplan.robot_spec.RobotSpec.uses_auto_pairs`), the Always and
+    not opt out (:attr:`~wrenchplan.spec.robot_spec.RobotSpec.uses_auto_pairs`), the Always and
     Never pairs of the automatic set-up with margin ``clearance`` [m] (in :attr:`setup`). The
     support and task frames are checked against their hands (a logged warning each)."""
     geoms, reason = load_collision_geometry(robot)

@@ -6,7 +6,8 @@ kind's name. A kind provides: its task-file keys and parser, the exact slacks of
 inclusion check, the gradient bound of each slack (for the wrench ball of 3.25), a
 polytope (``A f_c <= b``, an inner approximation where ``W_c`` is not a polytope), the
 inequalities of the configuration problem (3.33), a force scale for the optimisers'
-scaling, and how to present itself (names, units, normal/tangential split, record).
+scaling, how to present itself (names, units, normal/tangential split, record), and the
+compliant model that holds it in the closed-loop simulation (:meth:`ContactModel.simulated`).
 
 Forces are applied by the support hand on the surface; ``normal`` is the inward normal
 ``n_c`` (robot -> surface), so a pushing contact has ``f_c . n_c >= 0``.
@@ -119,9 +120,29 @@ class ContactModel:
         to colour slacks relative to it (default: the force scale)."""
         return np.full(len(self.names()), max(self.force_scale, 1.0))
 
+    def tangential_bound_label(self) -> str:
+        """Name of :meth:`tangential_bound` in figures."""
+        return "tangential bound"
+
     def describe(self) -> str:
         """One line for reports and tables."""
         raise NotImplementedError
+
+    # ---------------------------------------------------------------- simulation
+    def simulated(self, params, p0: np.ndarray, R0: np.ndarray, f0: np.ndarray):
+        """The compliant model of this support in the closed-loop simulation (a spring of
+        :mod:`wrenchplan.sim.springs` with ``params``, a :class:`~wrenchplan.sim.springs.ContactParams`),
+        pre-loaded so that ``f0`` (``(rows,)`` [N] / [N; N m]) is produced at rest at the
+        hand's pose ``(p0, R0)`` [m], world frame. A kind without one raises
+        :class:`~wrenchplan.sim.springs.SimulationUnsupported` saying so (the default)."""
+        from ..sim.springs import SimulationUnsupported
+
+        raise SimulationUnsupported(f"the simulation has no model of a '{self.type}' support contact "
+                                    f"with {self.rows} rows (it models box holds and Coulomb point contacts)")
+
+    def simulated_description(self) -> str:
+        """One line naming the model :meth:`simulated` gives (``"not simulated"`` without one)."""
+        return "not simulated"
 
     def record(self) -> dict:
         """The fields stored in ``solution.json["contact"]`` (``type``, ``rows``, ``normal``, parameters)."""

@@ -72,6 +72,15 @@ class BilateralContact(ContactModel):
         """``alpha`` [N]."""
         return self.alpha
 
+    def simulated(self, params, p0: np.ndarray, R0: np.ndarray, f0: np.ndarray):
+        """A bilateral :class:`~wrenchplan.sim.springs.PoseSpring` of the grip's rows (position or pose)."""
+        from ..sim.springs import PoseSpring
+
+        return PoseSpring.preloaded(params, p0, f0, R0)
+
+    def simulated_description(self) -> str:
+        return f"bilateral {'6-D pose' if self.rows == 6 else '3D'} spring-damper"
+
     def describe(self) -> str:
         extra = f", alpha_moment = {self.alpha_moment:g} N m" if self.rows == 6 else ""
         return f"bilateral holding, {self.rows} rows, alpha = {self.alpha:g} N{extra}"

@@ -92,6 +92,20 @@ class FrictionContact(ContactModel):
             f_c[:3] += (need - fn) * self.normal
         return f_c
 
+    def tangential_bound_label(self) -> str:
+        return "mu f_n"
+
+    def simulated(self, params, p0: np.ndarray, R0: np.ndarray, f0: np.ndarray):
+        """A :class:`~wrenchplan.sim.springs.CoulombSpring` (unilateral normal spring, stick/slip anchor)."""
+        if self.rows != 3:
+            return super().simulated(params, p0, R0, f0)
+        from ..sim.springs import CoulombSpring
+
+        return CoulombSpring.preloaded(params, self.normal, self.mu, p0, f0)
+
+    def simulated_description(self) -> str:
+        return f"unilateral normal spring-damper + tangential stick anchor, Coulomb mu = {self.mu:g}"
+
     def describe(self) -> str:
         return f"frictional point contact, mu = {self.mu:g}"
 

@@ -39,6 +39,9 @@ class UnilateralContact(ContactModel):
     def tangential_bound(self, fn: np.ndarray) -> np.ndarray:
         return np.where(np.asarray(fn, dtype=float) >= 0, self.tangential_tol, 0.0)
 
+    def tangential_bound_label(self) -> str:
+        return "tangential_tol"
+
     def names(self) -> Tuple[str, ...]:
         return ("f_c normal >= 0", "f_c[t1] upper", "f_c[t1] lower", "f_c[t2] upper", "f_c[t2] lower")
 

@@ -2,8 +2,9 @@
 
 Task-file keys (all optional; what a missing key means):
 
-* ``support.body``: ``half_space`` or ``panel`` for a plane support, ``cylinder`` or
-  ``capsule`` for a bar. Default for a plane: the whole half-space behind the plane (a wall;
+* ``support.body`` (read by the surface kind,
+  :meth:`~wrenchplan.surfaces.base.Surface.support_body`): ``half_space`` or ``panel`` for a
+  plane support, ``cylinder`` or ``capsule`` for a bar. Default for a plane: the whole half-space behind the plane (a wall;
   the safe choice: on bilateral_III the left wrist passes the edge of the u/v contact region
   140 mm behind the plane), or a panel when ``support.thickness`` [m] is given (the panel
   spans the u/v bounds and is that deep behind the plane; ``body: panel`` alone: 0.05 m).
@@ -37,8 +38,7 @@ from typing import Optional, Sequence, Tuple
 import numpy as np
 import pinocchio as pin
 
-from ..environment import (DEFAULT_BAR_RADIUS, DEFAULT_PANEL_THICKNESS, Box, Cylinder, Environment,
-                           HalfSpace, Panel)
+from ..environment import DEFAULT_PANEL_THICKNESS, Box, Cylinder, Environment, HalfSpace, Panel
 from ..errors import InputError
 from .base_file import read_mount_srdfs
 from .schema import Section
@@ -61,10 +61,12 @@ def parse_environment(sec: Section, support_surface, task_position: np.ndarray) 
 
     Args:
         sec: the task file's top-level mapping.
-        support_surface: the parsed :class:`~wrenchplan.task_spec.Surface` of ``support``.
+        support_surface: the parsed :class:`~wrenchplan.surfaces.base.Surface` of ``support``
+            (its kind reads ``support.body``/``thickness``/``radius``:
+            :meth:`~wrenchplan.surfaces.base.Surface.support_body`).
         task_position: ``task.position`` [m].
     """
-    support, depth = _support_body(sec.section("support"), support_surface)
+    support, depth = support_surface.support_body(sec.section("support"))  # the kind's solid body
     task = _task_surface(sec.section("task"), task_position)
     obstacles = []
     items = sec.raw("environment", [])
@@ -76,29 +78,6 @@ def parse_environment(sec: Section, support_surface, task_position: np.ndarray) 
         return Environment(support, task, tuple(obstacles), depth)
     except ValueError as exc:
         raise sec.error("environment", str(exc)) from None
-
-
-def _support_body(s: Section, surface):
-    if surface.kind == "bar":
-        body = s.string("body", "cylinder", choices=("cylinder", "capsule", "none"))
-        if s.has("thickness"):
-            raise s.error("thickness", "is for a plane support; a bar has 'radius'")
-        radius = s.number("radius", DEFAULT_BAR_RADIUS, positive=True)
-        if body == "none":
-            return None, 0.0
-        return Cylinder(surface.point, surface.end, radius, body == "capsule", "support"), radius
-    bounded = surface.u_bounds is not None and surface.v_bounds is not None
-    body = s.string("body", "panel" if s.has("thickness") else "half_space", choices=("panel", "half_space", "none"))
-    if s.has("radius"):
-        raise s.error("radius", "is for a bar support; a plane has 'thickness'")
-    if body == "panel":
-        if not bounded:
-            raise s.error("body", "a panel support needs u_axis, u_bounds and v_bounds (its extent)")
-        thickness = s.number("thickness", DEFAULT_PANEL_THICKNESS, positive=True)
-        return Panel(surface.point, surface.normal, surface.u_axis, surface.u_bounds, surface.v_bounds, thickness, "support"), 0.0
-    if s.has("thickness"):
-        raise s.error("thickness", f"a {body} support has no thickness (use body: panel)")
-    return (None if body == "none" else HalfSpace(surface.point, surface.normal, "support")), 0.0
 
 
 def _task_surface(t: Section, task_position) -> Optional[object]:

@@ -8,7 +8,7 @@ from typing import Iterable, List
 import numpy as np
 
 from ..palette import COLOURS
-from ..polytope import Polytope
+from ..statics.polytope import Polytope
 
 FORMATS = ("ply", "stl", "glb")
 

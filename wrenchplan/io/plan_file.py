@@ -18,7 +18,7 @@ from typing import Mapping, Optional
 from ..errors import InputError
 from ..model import RobotModel
 from ..state import State
-from ..task_spec import TaskSpec
+from ..spec.task_spec import TaskSpec
 from ..verdict import Verdict
 from .plan_inputs import input_changes
 from .robot_file import read_robot_spec

@@ -4,14 +4,14 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
 
 
-
 def jsonable(value: Any) -> Any:
-    """Arrays to lists, NaN/inf to ``None``, recursively."""
+    """Arrays to lists, NaN/inf to ``None``, mappings to dicts, recursively."""
     if isinstance(value, np.ndarray):
         return jsonable(value.tolist())
     if isinstance(value, (np.floating, float)):
@@ -21,7 +21,7 @@ def jsonable(value: Any) -> Any:
         return int(value)
     if isinstance(value, (np.bool_,)):
         return bool(value)
-    if isinstance(value, dict):
+    if isinstance(value, Mapping):  # a dict, or a verdict record (wrenchplan.verdict) read as its mapping
         return {str(k): jsonable(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
         return [jsonable(v) for v in value]
@@ -33,7 +33,7 @@ def dumps(value: Any) -> str:
 
 
 def polytope_summary(pc) -> dict:
-    """``pc``: a :class:`~wrenchplan.state_check.PolytopeCheck`. Volumes, extents and boundedness of each set; coverage of ``W_e^d``."""
+    """``pc``: a :class:`~wrenchplan.solve.check.PolytopeCheck`. Volumes, extents and boundedness of each set; coverage of ``W_e^d``."""
     p = pc.polytopes
     out = {}
     for key, poly in (("W_e_d", p.desired), ("W_e_tau", p.torque), ("W_e_c", p.contact), ("W_e", p.feasible)):
@@ -57,7 +57,7 @@ def polytope_summary(pc) -> dict:
 
 
 def check_summary(pc) -> dict:
-    """``pc``: a :class:`~wrenchplan.state_check.PolytopeCheck`. Everything ``check.json`` holds."""
+    """``pc``: a :class:`~wrenchplan.solve.check.PolytopeCheck`. Everything ``check.json`` holds."""
     a, c, verdict = pc.analysis, pc.analysis.check, pc.verdict
     table = []
     for i, v in enumerate(c.vertices):

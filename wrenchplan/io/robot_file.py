@@ -1,4 +1,4 @@
-"""Read a robot spec YAML (``robots/*.yaml``) into a :class:`~wrenchplan.robot_spec.RobotSpec`.
+"""Read a robot spec YAML (``robots/*.yaml``) into a :class:`~wrenchplan.spec.robot_spec.RobotSpec`.
 
 A spec names one URDF (``urdf:``, a path relative to the spec file or
 ``example-robot-data:<path under its robots/ folder>``), or composes one: an elastic ``base:``
@@ -24,11 +24,11 @@ import numpy as np
 from ..errors import InputError
 from ..robot_build.locked import expand_patterns, lock_joints, movable_joints
 from ..robot_build.urdf_compose import ComposeError, compose_urdf
-from ..robot_spec import RobotSpec
+from ..spec.robot_spec import RobotSpec
 from .atomic import write_text_atomic
 from .base_file import read_base, read_frames
 from .environment_file import collision_disabled_pairs, spec_collision_keys
-from .native_output import native_stdout
+from ..native import native_stdout
 from .schema import Section, load_mapping
 
 KEYS = ("name", "urdf", "package_dirs", "flexible_joints", "K_f", "B_f", "actuated_joints",

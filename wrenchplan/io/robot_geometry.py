@@ -22,7 +22,7 @@ import numpy as np
 import pinocchio as pin
 import trimesh
 
-from .native_output import native_stdout
+from ..native import native_stdout
 
 LIGHT = np.array([0.4, -0.6, 0.7]) / np.linalg.norm([0.4, -0.6, 0.7])
 

@@ -26,7 +26,7 @@ REQUIRED = ("urdf", "joint_names", "flexible_joints", "K_f", "q", "actuated_join
 
 
 def state_record(pc) -> dict:
-    """``pc``: a :class:`~wrenchplan.state_check.PolytopeCheck`. The fields of one analysed state (the optimised one or ``unoptimized``)."""
+    """``pc``: a :class:`~wrenchplan.solve.check.PolytopeCheck`. The fields of one analysed state (the optimised one or ``unoptimized``)."""
     m, t, s = pc.model, pc.task, pc.state
     summary = check_summary(pc)
     contact = dict(t.contact.record(), point=pc.analysis.contact_point)
@@ -44,7 +44,7 @@ def state_record(pc) -> dict:
 
 
 def plan_record(plan, final_folder: Path) -> dict:
-    """Everything ``solution.json`` holds for a :class:`~wrenchplan.algorithm.Plan`; paths are
+    """Everything ``solution.json`` holds for a :class:`~wrenchplan.solve.algorithm.Plan`; paths are
     relative to ``final_folder`` (where the folder will end up). The plan must carry its
     unoptimised state (``solve_task(..., unoptimized=True)``, the default)."""
     if plan.unoptimized is None:

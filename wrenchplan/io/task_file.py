@@ -1,4 +1,4 @@
-"""Read a task YAML (``tasks/*.yaml``) into a :class:`~wrenchplan.task_spec.TaskSpec`."""
+"""Read a task YAML (``tasks/*.yaml``) into a :class:`~wrenchplan.spec.task_spec.TaskSpec`."""
 
 from __future__ import annotations
 
@@ -7,10 +7,11 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import wrench_set as ws
+from ..statics import wrench_set as ws
 from ..contacts import KINDS, ContactModel
 from ..rotations import quaternion_to_matrix, rpy_to_matrix
-from ..task_spec import Margins, SolverOptions, Surface, TaskSpec
+from ..spec.task_spec import Margins, SolverOptions, TaskSpec
+from ..surfaces import SURFACE_KINDS, Surface
 from .environment_file import SUPPORT_KEYS, TASK_KEYS, TOP_KEYS, parse_environment
 from .schema import Section, load_mapping
 
@@ -82,30 +83,11 @@ def _wrench_set(sec: Section, rows: int):
 
 
 def _surface(sec: Section) -> Surface:
-    kind = sec.string("surface", choices=("plane", "bar"))
-    if kind == "plane":
-        sec.allow(("surface", "point", "normal", "u_axis", "u_bounds", "v_bounds", "contact_point") + SUPPORT_KEYS)
-        n = sec.array("normal", (3,), unit=True)
-        u = sec.array("u_axis", (3,), unit=True) if sec.has("u_axis") else None
-        if u is None and (sec.has("u_bounds") or sec.has("v_bounds")):
-            raise sec.error("u_axis", "needed with u_bounds/v_bounds")
-        if u is not None:
-            u = u - (u @ n) * n
-            if np.linalg.norm(u) < 1e-6:
-                raise sec.error("u_axis", "must not be parallel to the normal")
-            u /= np.linalg.norm(u)
-        bounds = []
-        for key in ("u_bounds", "v_bounds"):
-            b = sec.array(key, (2,)) if sec.has(key) else None
-            if b is not None and b[1] <= b[0]:
-                raise sec.error(key, "must be [min, max] with min < max")
-            bounds.append(None if b is None else (float(b[0]), float(b[1])))
-        return Surface("plane", sec.array("point", (3,)), n, None, u, bounds[0], bounds[1])
-    sec.allow(("surface", "point", "end", "contact_point") + SUPPORT_KEYS)
-    a, b = sec.array("point", (3,)), sec.array("end", (3,))
-    if np.linalg.norm(b - a) < 1e-6:
-        raise sec.error("end", "the bar must have a non-zero length")
-    return Surface("bar", a, None, b)
+    """``support:``: the kind by ``surface`` (:data:`wrenchplan.surfaces.SURFACE_KINDS`), which
+    parses its own keys."""
+    kind = SURFACE_KINDS[sec.string("surface", choices=tuple(SURFACE_KINDS))]
+    sec.allow(("surface",) + kind.keys + ("contact_point",) + SUPPORT_KEYS)
+    return kind.from_section(sec)
 
 
 def _contact(sec: Section, surface: Surface) -> ContactModel:

@@ -2,7 +2,7 @@
 
 ``wrenchplan solve`` writes it instead of ``solution.json`` (exit 1, a negative verdict like
 ``infeasible``): the best IK configuration, every target's error, the
-:class:`~wrenchplan.diagnosis.Diagnosis` (its causes, each naming the file and key at fault),
+:class:`~wrenchplan.solve.diagnosis.Diagnosis` (its causes, each naming the file and key at fault),
 and ``inputs/`` (the task, robot spec and URDF copies, as a plan folder has them), so that
 ``wrenchplan report DIR`` can draw the robot where it got stuck."""
 

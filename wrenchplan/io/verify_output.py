@@ -138,12 +138,9 @@ def simulation_summary(result) -> dict:
 
 
 def support_model(contact) -> str:
-    """The simulated support model of a contact kind (by what it is, not by its name)."""
-    if contact.box_bounds() is not None:
-        return f"bilateral {'6-D pose' if contact.rows == 6 else '3D'} spring-damper"
-    if getattr(contact, "mu", None) is not None:
-        return f"unilateral normal spring-damper + tangential stick anchor, Coulomb mu = {contact.mu:g}"
-    return "not simulated"
+    """The simulated support model of a contact kind, in the kind's own words
+    (:meth:`~wrenchplan.contacts.ContactModel.simulated_description`)."""
+    return contact.simulated_description()
 
 
 def _series(sim, model) -> dict:

@@ -16,10 +16,10 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from ..io.atomic import atomic_file
-from .statuses import STATUSES
+from ..verdict import ERROR, POINT_STATUSES
 
 NOT_COMPUTED = -1
-CODES = {name: k for k, name in enumerate(STATUSES)}
+CODES = {name: k for k, name in enumerate(POINT_STATUSES)}  # the int8 codes of map.nc
 LEGEND = ", ".join(f"{k}: {n}" for n, k in CODES.items()) + f", {NOT_COMPUTED}: not computed"
 ROW_NAMES = {3: ("fx", "fy", "fz"), 6: ("fx", "fy", "fz", "mx", "my", "mz")}
 
@@ -45,7 +45,7 @@ def build_dataset(grid, records: Mapping[int, dict], joints: Sequence[str], actu
            "f_c": full(np.nan, float, contact_rows), "contact_point": full(np.nan, float, 3)}
     rec_keys = {"q": "q", "K_a": "K_a_diag", "f_c": "f_c", "contact_point": "contact_point"}
     for i, rec in records.items():
-        status[i] = CODES.get(rec.get("status"), CODES["error"])
+        status[i] = CODES.get(rec.get("status"), CODES[ERROR])
         if rec.get("min_slack") is not None:
             slack[i] = rec["min_slack"]
         for kind, arr in by_kind.items():

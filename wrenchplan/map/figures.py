@@ -16,9 +16,10 @@ from matplotlib.colors import BoundaryNorm, ListedColormap, TwoSlopeNorm  # noqa
 from matplotlib.patches import Patch  # noqa: E402
 
 from ..io.atomic import atomic_file  # noqa: E402
+from ..verdict import ERROR, FEASIBLE, INFEASIBLE, UNREACHABLE  # noqa: E402
 from .dataset import CODES  # noqa: E402
 
-MARKERS = {"unreachable": ("x", "k"), "error": ("*", "m"), "not computed": (".", "0.5")}
+MARKERS = {UNREACHABLE: ("x", "k"), ERROR: ("*", "m"), "not computed": (".", "0.5")}
 
 
 def _slice(ds):
@@ -105,7 +106,7 @@ def figure_map_1d(ds) -> plt.Figure:
     status = np.asarray(ds["status"].values)
     fig, (ax, ax2) = plt.subplots(2, 1, figsize=(8, 6), sharex=True, gridspec_kw={"height_ratios": [2, 1]})
     ax.plot(x, slack, "-", color="0.4")
-    for name, color in (("feasible", "tab:blue"), ("infeasible", "tab:red")):
+    for name, color in ((FEASIBLE, "tab:blue"), (INFEASIBLE, "tab:red")):
         m = status == CODES[name]
         ax.scatter(x[m], slack[m], c=color, label=name, zorder=3)
     for name, (marker, color) in MARKERS.items():

@@ -4,12 +4,14 @@ A job is a small picklable dict (the point's index, the task file path, the task
 with the point's overrides applied, an optional warm start); the robot model is built once
 per worker process from the robot spec path and cached (a pinocchio ``Data`` does not
 travel; RESEARCH.md "Parallel and distributed execution"). The result is a plain dict of
-numbers and strings (:func:`plan_record`, the one adapter from a Plan), so it pickles
-cheaply and is written as JSON by the driver.
+numbers and strings (:func:`point_record`, the map's columns of a Plan; a kept plan is
+written whole by :func:`wrenchplan.io.solution_file.plan_record`, the one plan record), so
+it pickles cheaply and is written as JSON by the driver.
 
-Statuses: ``feasible`` / ``infeasible`` (the plan's verdict), ``unreachable`` (the IK found
-no pose, :class:`~wrenchplan.errors.UnreachableError`), ``error`` (any other exception; the
-message is kept).
+Statuses (:data:`wrenchplan.verdict.POINT_STATUSES`): ``feasible`` / ``infeasible`` (the
+plan's verdict, :attr:`~wrenchplan.verdict.Verdict.point_status`), ``unreachable`` (the IK
+found no pose, :class:`~wrenchplan.errors.UnreachableError`), ``error`` (any other
+exception; the message is kept).
 """
 
 from __future__ import annotations
@@ -22,7 +24,7 @@ from pathlib import Path
 from typing import Optional
 
 from ..errors import InputError
-from .statuses import STATUSES  # noqa: F401 (re-exported: wrenchplan.map.point.STATUSES)
+from ..verdict import ERROR, FEASIBLE, INFEASIBLE, UNREACHABLE
 # Test-only fault hook: when CRASH_ENV is a file path that does not exist yet, the point
 # with index CRASH_AT_ENV (default: any) creates the file and kills its worker (os._exit):
 # one lost worker per map.
@@ -87,22 +89,23 @@ def _floats(values) -> list:
     return [float(v) for v in values]
 
 
-def plan_record(plan) -> dict:
-    """The per-point result of a solved Plan: verdict, slack, binding constraint, ``q*``,
-    ``diag K_a*``, ``f_c*``, contact point, the solve's time and evaluation counts. Units: slack in ``binding.unit`` (N or N m),
-    ``q`` [m or rad], ``K_a`` [N/m or N m/rad], ``f_c`` [N (, N m)], point [m]."""
+def point_record(plan) -> dict:
+    """The map's columns of a solved Plan: verdict (its point status), slack, binding constraint,
+    ``q*``, ``diag K_a*``, ``f_c*``, contact point, the solve's time and evaluation counts. Units:
+    slack in ``slack_unit`` (N or N m), ``q`` [m or rad], ``K_a`` [N/m or N m/rad], ``f_c`` [N (, N m)],
+    point [m], time [s]."""
     import numpy as np
 
     v = plan.verdict
     b = v.binding
     return {
-        "status": v.status if v.status in STATUSES else ("feasible" if v.accepted else "infeasible"),
+        "status": v.point_status,
         "min_slack": float(v.min_slack),
-        "slack_unit": str(b.get("unit", "")),
-        "binding_constraint": str(b.get("constraint", "")),
-        "binding_kind": str(b.get("kind", "")),
-        "binding_vertex": int(b.get("vertex", -1)),
-        "min_slack_by_kind": {str(k): float(x) for k, x in dict(v.min_slack_by_kind).items()},
+        "slack_unit": b.unit,
+        "binding_constraint": b.constraint,
+        "binding_kind": b.kind,
+        "binding_vertex": b.vertex,
+        "min_slack_by_kind": {str(k): float(x) for k, x in v.min_slack_by_kind.items()},
         "q": _floats(plan.config.q),
         "K_a_diag": _floats(np.diag(np.atleast_2d(plan.stiffness.K_a))),
         "f_c": _floats(plan.config.f_c),
@@ -133,7 +136,7 @@ def solve_point(job: dict) -> dict:
     """Solve one point: ``job`` = ``{index, task_path, mapping, warm_start, plans_dir[, model_sha256]}``.
 
     With a warm start (a neighbour's ``q*``) the solve starts there, its (3.33) with
-    :data:`~wrenchplan.config_opt.WARM_STEP_SCALE` times the cold steps; if that plan is not
+    :data:`~wrenchplan.solve.config_opt.WARM_STEP_SCALE` times the cold steps; if that plan is not
     accepted, a cold solve is run too and the better plan is kept (so a warm start never
     turns a feasible point infeasible). ``evaluations_spent`` sums the evaluations of both.
     A :class:`ModelMismatch` is returned as ``fatal`` (the driver stops the map)."""
@@ -142,8 +145,8 @@ def solve_point(job: dict) -> dict:
     _crash_hook(int(job["index"]))
     from ..errors import UnreachableError
     from ..io.task_file import task_from_mapping
-    from ..algorithm import solve_task
-    from ..config_opt import WARM_STEP_SCALE
+    from ..solve.algorithm import solve_task
+    from ..solve.config_opt import WARM_STEP_SCALE
 
     t0 = time.perf_counter()
     out = {"index": int(job["index"]), "pid": os.getpid(), "warm": "cold", "message": ""}
@@ -175,25 +178,25 @@ def solve_point(job: dict) -> dict:
             cold = count(solve_task(task, model, fork=False, unoptimized=keep))  # the workers use the cores
             if plan is None or _better(cold, plan):
                 plan, out["warm"] = cold, ("cold" if plan is None and warm is None else "cold-fallback")
-        out.update(plan_record(plan), evaluations_spent=spent)
+        out.update(point_record(plan), evaluations_spent=spent)
         if keep:
             from ..io.solution_file import write_solution_folder  # through io, not the api (no cycle)
 
             write_solution_folder(plan, Path(job["plans_dir"]) / str(job["index"]), overwrite=True)
     except ModelMismatch as exc:
-        out.update(status="error", message=str(exc), fatal=True)
+        out.update(status=ERROR, message=str(exc), fatal=True)
     except UnreachableError as exc:  # the diagnosed cause: its kind and the key at fault
         cause = exc.diagnosis.causes[0] if exc.diagnosis is not None and exc.diagnosis.causes else None
-        out.update(status="unreachable", message=str(exc), cause_kind=cause.kind if cause else None,
+        out.update(status=UNREACHABLE, message=str(exc), cause_kind=cause.kind if cause else None,
                    cause_key=cause.key if cause else exc.key)
     except Exception as exc:  # a point's failure is its status, not the map's
-        out.update(status="error", message=f"{type(exc).__name__}: {exc}")
+        out.update(status=ERROR, message=f"{type(exc).__name__}: {exc}")
     out["wall_time"] = time.perf_counter() - t0
     return out
 
 
 def warm_start_of(record: Optional[dict]):
     """The warm start a finished point offers its neighbours (its ``q*``), or ``None``."""
-    if record is None or record.get("status") not in ("feasible", "infeasible"):
+    if record is None or record.get("status") not in (FEASIBLE, INFEASIBLE):
         return None
     return record.get("q")

@@ -62,7 +62,7 @@ def prepare_map(task_path, varies: Sequence[str], out, overwrite: bool = False, 
                 keep_plans: bool = False, max_points: int = DEFAULT_MAX_POINTS, command: str = "") -> MapJob:
     """Read the task, build and check the grid (its first point must parse as a task),
     open the map folder (new, or the same map to resume)."""
-    from .. import __version__
+    from .._version import __version__
     from ..io.robot_file import read_robot_spec
     from ..io.schema import load_mapping
     from ..io.task_file import task_from_mapping

@@ -27,7 +27,7 @@ from ..errors import InputError
 from ..io.atomic import check_replaceable, check_writable, resolve_out, write_text_atomic
 from ..io.ownership import mark
 from ..io.results import dumps
-from .statuses import STATUSES
+from ..verdict import FEASIBLE, INFEASIBLE, POINT_STATUSES
 
 log = logging.getLogger("wrenchplan")
 FORMAT = "wrenchplan-map/1"
@@ -87,9 +87,9 @@ def record_problem(rec, stem: str, grid=None) -> Optional[str]:
         return "its index is not its file's number"
     if grid is not None and not 0 <= i < grid.size:
         return f"index {i} is outside this map's {grid.size} points"
-    if rec.get("status") not in STATUSES:
-        return f"status {rec.get('status')!r} is not one of {', '.join(STATUSES)}"
-    if rec["status"] in ("feasible", "infeasible") and not _number(rec.get("min_slack"), none=False):
+    if rec.get("status") not in POINT_STATUSES:
+        return f"status {rec.get('status')!r} is not one of {', '.join(POINT_STATUSES)}"
+    if rec["status"] in (FEASIBLE, INFEASIBLE) and not _number(rec.get("min_slack"), none=False):
         return "a solved point without a numeric min_slack"
     if not all(_number(rec.get(k)) for k in ("min_slack", "solve_time", "wall_time", "binding_vertex")):
         return "a numeric field is not a number"

@@ -27,9 +27,9 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from ..sim.robot import spd_solve
 from .decomposition import coriolis_matrix, shape_projection
 from .robot import MastRobot
-from .simulation import spd_solve
 
 ARM_K = np.array([1500.0, 1500.0, 800.0, 800.0, 300.0, 100.0, 60.0])   # N m/rad per arm joint
 

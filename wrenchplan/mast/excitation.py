@@ -12,8 +12,9 @@ joints) is simulated with
 
 Integration: linearly implicit Euler at step ``dt`` [s]: the spring/damper/PD terms are taken
 implicitly, ``(M + dt B + dt^2 K) dv = dt (tau(q, v) - h(q, v))``, ``q <- q + dt (v + dv)``,
-which stays stable with the stiff mast (modes up to ~160 Hz) at 1 kHz. Deterministic for a
-given seed. Returns snapshots of ``q`` and ``v`` every ``sample_every`` steps.
+which stays stable with the stiff mast (modes up to ~160 Hz) at 1 kHz (the loop and the step
+rule are the simulation core's, :mod:`wrenchplan.sim`). Deterministic for a given seed.
+Returns snapshots of ``q`` and ``v`` every ``sample_every`` steps.
 """
 
 from __future__ import annotations
@@ -25,6 +26,9 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import InputError
+from ..sim.integrator import implicit_increment, integrate
+from ..sim.robot import Dynamics
+from ..sim.series import TimeSeries
 
 
 @dataclass(frozen=True)
@@ -125,22 +129,20 @@ def simulate_excitation(
         raise InputError("excitation needs nq == nv (revolute/prismatic joints)", key="urdf")
     if spec.dt <= 0 or spec.duration <= spec.settle or spec.sample_every < 1:
         raise InputError("need dt > 0, duration > settle, sample_every >= 1", key="excitation")
-    data = model.createData()
+    dyn = Dynamics(model)
     f, a = np.asarray(flex_idx, int), np.asarray(act_idx, int)
     n = model.nv
     rng = np.random.default_rng(spec.seed)
-    q = np.array(q0, dtype=float)
-    v = np.zeros(n)
+    q0 = np.array(q0, dtype=float)
     lower = np.asarray(model.lowerPositionLimit)[a]
     upper = np.asarray(model.upperPositionLimit)[a]
-    ref = _reference(spec, q[a], lower, upper, rng)
+    ref = _reference(spec, q0[a], lower, upper, rng)
     pushes = _pushes(spec, rng)
     push_ids = [model.getFrameId(name) for name in spec.push_frames]
     for name, fid in zip(spec.push_frames, push_ids):
         if fid >= model.nframes:
             raise InputError(f"unknown frame '{name}'", key="push_frames")
-    M0 = pin.crba(model, data, q)
-    inertia = np.diag(M0)[a]
+    inertia = np.diag(dyn.mass_matrix(q0))[a]
     wc = 2 * np.pi * spec.bandwidth
     Kp, Kd = inertia * wc**2, 2.0 * inertia * wc
     K = np.zeros((n, n))
@@ -150,32 +152,36 @@ def simulate_excitation(
     dt = spec.dt
     n_steps = int(round(spec.duration / dt))
     first = int(round(spec.settle / dt))
-    ts, qs, vs = [], [], []
-    p_idx = 0
-    for step in range(n_steps):
-        t = step * dt
+    rec = TimeSeries(("t", "q", "v"))
+    p_idx = [0]
+
+    def load(step, t, q, v):
+        """Mast spring/damper, PD + gravity compensation about the reference, the current push."""
         x_ref, xd_ref = ref(t)
-        M = pin.crba(model, data, q)
-        M = np.triu(M) + np.triu(M, 1).T
-        h = pin.nonLinearEffects(model, data, q, v)
-        g = pin.computeGeneralizedGravity(model, data, q)
+        M = dyn.mass_matrix(q)
+        h = dyn.nonlinear_effects(q, v)
+        g = dyn.gravity(q)
         tau = np.zeros(n)
         tau[f] = -K_f @ q[f] - B_f @ v[f]
         tau[a] = Kp * (x_ref - q[a]) + Kd * (xd_ref - v[a]) + g[a]
-        while p_idx < len(pushes) and pushes[p_idx][1] < t:
-            p_idx += 1
-        if p_idx < len(pushes) and pushes[p_idx][0] <= t:
-            _, _, k, force = pushes[p_idx]
-            J = pin.computeFrameJacobian(model, data, q, push_ids[k], pin.LOCAL_WORLD_ALIGNED)
-            tau += J[:3].T @ force
-        dv = np.linalg.solve(M + dt * B + dt * dt * K, dt * (tau - h))
-        v = v + dv
-        q = q + dt * v
+        while p_idx[0] < len(pushes) and pushes[p_idx[0]][1] < t:
+            p_idx[0] += 1
+        if p_idx[0] < len(pushes) and pushes[p_idx[0]][0] <= t:
+            _, _, k, force = pushes[p_idx[0]]
+            tau += dyn.frame_jacobian(q, push_ids[k])[:3].T @ force
+        return tau, M, h
+
+    def velocity(q, v, inputs):
+        tau, M, h = inputs
+        return implicit_increment(M, B, K, v, tau - h, dt)
+
+    def snapshot(step, t, q, v):
         if step >= first and (step - first) % spec.sample_every == 0:
-            ts.append(t + dt)
-            qs.append(q.copy())
-            vs.append(v.copy())
-    out = [np.array(x) for x in (ts, qs, vs)]
+            rec.add(t=t + dt, q=q.copy(), v=v.copy())
+
+    integrate(q0, np.zeros(n), dt, n_steps, load, velocity, after=snapshot)
+    arr = rec.arrays()
+    out = [arr[k] for k in ("t", "q", "v")]
     for x in out:
         x.setflags(write=False)
     return ExcitationData(*out)

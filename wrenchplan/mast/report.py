@@ -19,7 +19,7 @@ def scenario_dataset(robot: MastRobot, spec: ScenarioSpec, runs: Dict[str, Contr
     """All recorded time series of ``runs`` in one Dataset (NetCDF-ready)."""
     import xarray as xr
 
-    from .. import __version__
+    from .._version import __version__
 
     names = list(runs)
     first = runs[names[0]]

@@ -16,7 +16,7 @@ import pinocchio as pin
 
 from ..errors import InputError, NumericalError
 from ..model import RobotModel
-from ..robot_spec import RobotSpec
+from ..spec.robot_spec import RobotSpec
 
 MAST_JOINTS: Tuple[str, ...] = tuple(f"mast_j{k}{ax}" for k in range(1, 7) for ax in "xy")
 STAGE_JOINTS: Tuple[str, ...] = ("stage_yaw", "stage_slide")

@@ -19,7 +19,7 @@ from .controllers import default_gains, make_controller
 from .robot import MastRobot
 from .scenario_spec import (PLANES, EstimatorSpec, PushSpec, ScenarioSpec, TrajectorySpec,  # noqa: F401 (re-exported)
                             build_reference, initial_state, tool_offsets)
-from .simulation import SimulationResult, simulate
+from .simulation import MastSimulation, simulate
 
 
 @dataclass(frozen=True)
@@ -30,7 +30,7 @@ class ControllerRun:
     [m]; ``metrics``: RMS / max values in mm, peak torque use (|tau|/limit)."""
 
     controller: str
-    sim: SimulationResult
+    sim: MastSimulation
     ee_desired: np.ndarray
     ee_error: np.ndarray
     x_s_error: np.ndarray

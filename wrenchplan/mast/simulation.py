@@ -12,7 +12,9 @@ step ``dt`` [s]:
 * ``"symplectic"``: semi-implicit (symplectic) Euler on pinocchio's ABA, ``v+ = v + dt
   ABA(q, v, tau)``, ``q+ = q + dt v+``: its energy error stays bounded and O(dt) (the energy test).
 
-All joints are revolute or prismatic (``nq == nv``), so ``pin.integrate`` is ``q + dt v``.
+All joints are revolute or prismatic (``nq == nv``), so ``pin.integrate`` is ``q + dt v``. The
+loop, both velocity rules, the ``J^T f`` of the pushes and the recorder are the simulation core's
+(:mod:`wrenchplan.sim`); this module states what a step loads (``M``, ``h``, pushes, control).
 The controller is called at every step as ``controller(t, q, v, M, nle, ready) -> tau_a`` (order
 of ``robot.act``) with ``M`` and ``nle = C qdot + g`` at ``(q, v)``; ``ready=True`` says that
 ``robot.data`` holds ``computeAllTerms(q, v)`` and the frame placements (so the controller need
@@ -25,10 +27,11 @@ from dataclasses import dataclass, field
 from typing import Callable, Dict, Optional, Sequence, Tuple
 
 import numpy as np
-import pinocchio as pin
-from scipy.linalg.lapack import dposv
 
 from ..errors import InputError, NumericalError
+from ..sim.integrator import implicit_velocity, integrate, semi_implicit_velocity
+from ..sim.robot import Dynamics
+from ..sim.series import TimeSeries
 from .robot import MastRobot
 
 Controller = Callable[[float, np.ndarray, np.ndarray, np.ndarray, np.ndarray], np.ndarray]
@@ -37,7 +40,7 @@ INTEGRATORS = ("implicit", "symplectic")
 
 
 @dataclass(frozen=True)
-class SimulationResult:
+class MastSimulation:
     """Recorded time series (every ``record_every`` steps): ``t`` (N,) [s], ``q``/``v`` (N, n),
     ``tau_a`` (N, n_a) [N m, N], ``x_s`` (N, 2) [m], ``frames``: {name: (N, 3) positions} [m]."""
 
@@ -49,39 +52,6 @@ class SimulationResult:
     frames: Dict[str, np.ndarray] = field(default_factory=dict)
     wall_time: float = 0.0     # [s] of the integration loop
     cpu_time: float = 0.0      # process CPU time of the loop [s] (less sensitive to machine load)
-
-
-def spd_solve(A: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """``A^-1 b`` for a symmetric positive definite ``A`` (LAPACK ``dposv``: little call overhead)."""
-    _, x, info = dposv(A, b)
-    return x if info == 0 else np.linalg.solve(A, b)
-
-
-def full_mass_matrix(M: np.ndarray) -> np.ndarray:
-    """A symmetric copy of pinocchio's ``data.M`` (older versions fill the upper triangle only)."""
-    M = np.array(M)
-    if M[-1, 0] == 0.0 and M[0, -1] != 0.0:
-        il = np.tril_indices(len(M), -1)
-        M[il] = M.T[il]
-    return M
-
-
-def generalized_force(robot: MastRobot, q: np.ndarray, forces, ready: bool = False) -> np.ndarray:
-    """``sum_i J_i(q)^T f_i`` for point forces ``f_i`` (3,) at frame origins (world) [N m, N].
-
-    ``ready``: ``robot.data`` already holds the joint Jacobians and frame placements at ``q``."""
-    m, d = robot.model, robot.data
-    tau = np.zeros(robot.nv)
-    for frame, f in forces:
-        f = np.asarray(f, dtype=float)
-        if not f.any():
-            continue
-        if ready:
-            J = pin.getFrameJacobian(m, d, frame, pin.LOCAL_WORLD_ALIGNED)
-        else:
-            J = pin.computeFrameJacobian(m, d, q, frame, pin.LOCAL_WORLD_ALIGNED)
-        tau += J[:3].T @ f
-    return tau
 
 
 def simulate(
@@ -96,7 +66,7 @@ def simulate(
     damping: bool = True,
     record_every: int = 1,
     frames: Sequence[str] = (),
-) -> SimulationResult:
+) -> MastSimulation:
     """Integrate eq. (2.1) for ``duration`` [s]; ``controller=None`` means ``tau_a = 0``."""
     import time
 
@@ -104,52 +74,51 @@ def simulate(
         raise InputError(f"unknown integrator '{integrator}'", key="integrator", choices=INTEGRATORS)
     if dt <= 0 or duration <= 0:
         raise InputError("dt and duration must be > 0", key="dt")
-    m, d = robot.model, robot.data
+    dyn = Dynamics(robot.model, robot.data)
     n, act = robot.nv, robot.act
     K = robot.Kf
     B = robot.Bf if damping else np.zeros_like(robot.Bf)
     frame_ids = {name: robot.rm.frame_id(name, "frames") for name in frames}
     steps = int(round(duration / dt))
-    q, v = np.array(q0, dtype=float), np.array(v0, dtype=float)
-    rec_t, rec_q, rec_v, rec_tau = [], [], [], []
-    tau_a = np.zeros(len(act))
+    rec = TimeSeries(("t", "q", "v", "tau_a"))
+    state = {"tau_a": np.zeros(len(act))}
     stiff = dt * B + dt * dt * K          # implicit spring/damper terms (mast block only)
-    start, cpu = time.perf_counter(), time.process_time()
-    for k in range(steps + 1):
-        t = k * dt
+    implicit = integrator == "implicit"
+
+    def load(k, t, q, v):
         M = nle = None
-        if controller is not None or integrator == "implicit":
-            pin.computeAllTerms(m, d, q, v)      # M, nle, g, joint Jacobians, placements
-            pin.updateFramePlacements(m, d)
-            M, nle = full_mass_matrix(d.M), d.nle.copy()
+        if controller is not None or implicit:
+            M, nle = dyn.all_terms(q, v)      # M, nle, g, joint Jacobians, placements
         # the disturbance before the controller: a controller may leave robot.data at another
         # state (e.g. the IMU estimate of ObservedController), the push acts at the true one
-        tau_d = generalized_force(robot, q, disturbance(t), ready=M is not None) if disturbance is not None else 0.0
+        tau_d = dyn.generalized_force(q, disturbance(t), ready=M is not None) if disturbance is not None else 0.0
         if controller is not None:
-            tau_a = np.asarray(controller(t, q, v, M, nle, True), dtype=float)
-        if k % record_every == 0:
-            rec_t.append(t), rec_q.append(q.copy()), rec_v.append(v.copy()), rec_tau.append(tau_a.copy())
-        if k == steps:
-            break
+            state["tau_a"] = np.asarray(controller(t, q, v, M, nle, True), dtype=float)
         tau = np.zeros(n)
-        tau[act] = tau_a
+        tau[act] = state["tau_a"]
         tau += tau_d
-        if integrator == "implicit":
-            v = spd_solve(M + stiff, M @ v + dt * (tau - nle - K @ q))
-        else:
-            v = v + dt * pin.aba(m, d, q, v, tau - K @ q - B @ v)
-        q = q + dt * v
+        return tau, M, nle
+
+    def sample(k, t, q, v):
+        rec.add(t=t, q=q.copy(), v=v.copy(), tau_a=state["tau_a"].copy())
+
+    def velocity(q, v, inputs):
+        tau, M, nle = inputs
+        if implicit:
+            return implicit_velocity(M, stiff, v, tau - nle - K @ q, dt)
+        return semi_implicit_velocity(v, dyn.aba(q, v, tau - K @ q - B @ v), dt)
+
+    def check(k, t, q, v):
         if not np.all(np.isfinite(v)):
             raise NumericalError(f"simulation diverged at t = {t:.3f} s")
+
+    start, cpu = time.perf_counter(), time.process_time()
+    integrate(q0, v0, dt, steps, load, velocity, sample, record_every, final_sample=True, after=check)
     wall, cpu = time.perf_counter() - start, time.process_time() - cpu
-    Q = np.array(rec_q)
-    xs, fr = [], {name: [] for name in frame_ids}
-    for qk in Q:
-        pin.framesForwardKinematics(m, d, qk)
-        xs.append(d.oMf[robot.stage_end].translation[:2].copy())
-        for name, fid in frame_ids.items():
-            fr[name].append(d.oMf[fid].translation.copy())
-    return SimulationResult(
-        t=np.array(rec_t), q=Q, v=np.array(rec_v), tau_a=np.array(rec_tau), x_s=np.array(xs),
-        frames={k: np.array(val) for k, val in fr.items()}, wall_time=wall, cpu_time=cpu,
+    arr = rec.arrays()
+    Q = arr["q"]
+    pos = dyn.frame_positions(Q, [robot.stage_end, *frame_ids.values()])
+    return MastSimulation(
+        t=arr["t"], q=Q, v=arr["v"], tau_a=arr["tau_a"], x_s=pos[:, 0, :2].copy(),
+        frames={name: pos[:, 1 + j].copy() for j, name in enumerate(frame_ids)}, wall_time=wall, cpu_time=cpu,
     )

@@ -1,6 +1,6 @@
 """What the support buys on the mast telerobot (thesis Sec. 3.6.1, Fig. 3.8): W_e^tau without feedback.
 
-Quasi-static stiffness equation (3.14) in the project convention (METHOD.md), *without* the
+Quasi-static stiffness equation (3.14) in the project convention (docs/method.md), *without* the
 feedback term (``tau' = 0``), around an equilibrium ``(q*, f_c*, f_e*, tau_a*)``:
 
     Kbar dq + J_c^T df_c + J_e^T df_e = 0,   J_c dq = 0 (support held; dropped without support)
@@ -22,7 +22,7 @@ import numpy as np
 from scipy.optimize import linprog
 
 from ..model import RobotModel
-from ..wrench_space import torque_halfspaces
+from ..statics.wrench_space import torque_halfspaces
 
 
 @dataclass(frozen=True)

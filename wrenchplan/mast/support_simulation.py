@@ -10,10 +10,10 @@ environment pushes back with ``-f_e`` at the right tool). Both start at the solv
   unknown to it.
 * ``chapter3``: the plan's control (3.9) with the feedforward (3.32) of the known force,
   ``tau_a = tau_a* + S^+ Lambda (f_e - f_e*) - K_a (q_a - q_a*) - B_a qdot_a - tau''`` (``tau''``:
-  tool-position hold, see :func:`run_force_ramp`); the support hand
-  is held by a spring-damper at its contact point (``k_contact`` [N/m], ``c_contact`` [N s/m],
-  explicit: keep ``c_contact dt / m_tool < 2``), whose force is recorded to check the friction
-  cone / grip box afterwards.
+  tool-position hold, see :func:`run_force_ramp`); the support hand is held by a spring-damper
+  at its contact point (a 3-row :class:`~wrenchplan.sim.springs.PoseSpring`, ``k_contact`` [N/m],
+  ``c_contact`` [N s/m], explicit: keep ``c_contact dt / m_tool < 2``), whose force is recorded
+  to check the friction cone / grip box afterwards.
 
 Torques are not clipped, so limit violations show as normalized torques above 1.
 """
@@ -27,7 +27,8 @@ import numpy as np
 import pinocchio as pin
 
 from ..model import RobotModel
-from ..analysis import linearize
+from ..sim.springs import ContactParams, PoseSpring
+from ..statics.analysis import linearize
 from .controllers import ArmReference, ProposedController, default_gains
 from .robot import MastRobot
 from .simulation import simulate
@@ -54,12 +55,12 @@ class RampRun:
                 "first_violation_force_N": float(np.linalg.norm(self.f_e[first[0]])) if first.size else None}
 
 
-def _contact_force(robot: MastRobot, frame: int, anchor: np.ndarray, k: float, c: float) -> np.ndarray:
-    """Spring-damper force on the robot at ``frame`` toward ``anchor`` [N] (data must be current)."""
+def _support_force(robot: MastRobot, frame: int, spring: PoseSpring) -> np.ndarray:
+    """Force of the hand at ``frame`` on the surface [N], ``k (p - a) + c v`` (the robot feels its
+    opposite; ``robot.data`` must hold the placements and velocities)."""
     d = robot.data
-    p = d.oMf[frame].translation
     vel = pin.getFrameVelocity(robot.model, d, frame, pin.LOCAL_WORLD_ALIGNED).linear
-    return -k * (p - anchor) - c * vel
+    return spring.force(d.oMf[frame].translation, vel)
 
 
 def run_force_ramp(robot: MastRobot, rm: RobotModel, q_star, tau_star, f_c_star, K_a, f_e_star, f_max,
@@ -82,7 +83,7 @@ def run_force_ramp(robot: MastRobot, rm: RobotModel, q_star, tau_star, f_c_star,
     q0 = q_star + maps.B_q @ (-f_e_star)                 # the plan's state at f_e = 0 (linear map)
     pin.framesForwardKinematics(robot.model, robot.data, q_star)
     ee_star = robot.data.oMf[e].translation.copy()
-    anchor = robot.data.oMf[c].translation.copy()
+    spring = PoseSpring(ContactParams(k_contact, c_contact), robot.data.oMf[c].translation.copy())
     force = lambda t: min(max(t / duration, 0.0), 1.0) * f_max
     m_eff = 1.0 / np.diag(np.linalg.inv(robot.mass_matrix(q_star)))[robot.act]   # joint-wise effective inertia
     B_a = 2.0 * np.sqrt(np.diag(K_a) * m_eff)
@@ -105,9 +106,9 @@ def run_force_ramp(robot: MastRobot, rm: RobotModel, q_star, tau_star, f_c_star,
             out = [(e, -force(t))]
             if support:
                 pin.updateFramePlacements(robot.model, robot.data)
-                fc_robot = _contact_force(robot, c, anchor, k_contact, c_contact)
-                fc_log.append(-fc_robot)                 # force of the hand on the surface
-                out.append((c, fc_robot))
+                fc = _support_force(robot, c, spring)
+                fc_log.append(fc)                        # force of the hand on the surface
+                out.append((c, -fc))
             return out
 
         start = q0 if support else q_star

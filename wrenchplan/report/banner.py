@@ -12,7 +12,7 @@ from typing import List, Mapping, Optional, Sequence
 
 import numpy as np
 
-from ..slack_groups import kind_of, min_over_rows, split_key
+from ..statics.slack_groups import kind_of, min_over_rows, split_key
 from . import Banner, Table
 
 HEADLINES = {
@@ -76,69 +76,69 @@ def parse_groups(by_group: Mapping) -> List[tuple]:
     return [(label, value, unit) for (label, unit), value in ((split_key(k), v) for k, v in by_group.items())]
 
 
-def nonlinear_by_kind(part: Mapping, record: Optional[Mapping], unit_of: Mapping) -> List[tuple]:
-    """Smallest slack per constraint kind and unit of the nonlinear static check: verify's
-    ``min_slack_by_group``, else computed from ``verify.json``'s points, else the verdict's
-    ``min_slack_by_kind``."""
-    for src in (part, record or {}):
-        if isinstance(src.get("min_slack_by_group"), Mapping) and src["min_slack_by_group"]:
-            return parse_groups(src["min_slack_by_group"])
-    points = (record or {}).get("points") or []
-    if points:
-        cons = (record or {}).get("constraints") or {}
-        units = dict(zip(cons.get("names", ()), cons.get("units", ()))) or dict(unit_of)
-        return min_over_rows((p.get("slacks") for p in points), units)
-    if isinstance(part.get("min_slack_by_kind"), Mapping):
-        return [(k, v, "") for k, v in sorted(part["min_slack_by_kind"].items())]
-    return []
+def nonlinear_by_kind(nl) -> List[tuple]:
+    """Smallest slack per constraint kind and unit of the nonlinear static check
+    (:class:`~wrenchplan.verdict.NonlinearSummary`): its ``min_slack_by_group``, else (a
+    record without groups) its ``min_slack_by_kind``."""
+    if nl.min_slack_by_group:
+        return parse_groups(nl.min_slack_by_group)
+    return [(k, v, "") for k, v in sorted((nl.min_slack_by_kind or {}).items())]
 
 
-def verification_rows(verdict, verification: Optional[Mapping], units: Mapping,
-                      unit_of: Optional[Mapping] = None) -> List[List[str]]:
-    """``[[quantity, value with unit]]`` of the verifications that ran (empty if none);
-    ``unit_of``: the unit of each constraint name."""
-    ver = verification or {}
+# the differences of the nonlinear statics from the linear map: verify.json's detail, not the verdict's
+DIFFERENCES = (("max_tau_difference", "max |tau_a nonlinear - linear|", "tau_difference_unit"),
+               ("max_f_c_difference", "max |f_c nonlinear - linear|", "f_c_difference_unit"),
+               ("max_moment_difference", "max |contact moment nonlinear - linear|", "moment_difference_unit"))
+
+
+def nonlinear_rows(nl, detail: Mapping, six_rows: bool, torque_unit: str) -> List[List[str]]:
+    """Rows of the nonlinear static check: the verdict's record ``nl``, and from ``detail``
+    (``verify.json["nonlinear"]``) the differences nonlinear - linear."""
+    rows = [["nonlinear statics (E) at every vertex", "passed" if nl.passed else "FAILED"]]
+    kinds = nonlinear_by_kind(nl)
+    if kinds:
+        rows.append(["nonlinear min slack, least-effort tau' (per kind)", groups_text(kinds)])
+    elif nl.min_slack is not None:
+        rows.append(["nonlinear min slack", slack_text(nl.min_slack, nl.unit or "(N m torque, N contact)")])
+    if nl.linear_prediction_min_slack_by_group:
+        rows.append(["linear-map prediction at the same points (per kind)",
+                     groups_text(parse_groups(nl.linear_prediction_min_slack_by_group))])
+    for (key, label, unit_key), unit in zip(DIFFERENCES, (torque_unit, "N", "N m")):
+        if detail.get(key) is not None and (key != "max_moment_difference" or six_rows):
+            rows.append([label, slack_text(detail[key], detail.get(unit_key, unit))])
+    return rows
+
+
+def dynamic_rows(dyn, q_f_unit: str) -> List[List[str]]:
+    """Rows of the closed-loop simulation (:class:`~wrenchplan.verdict.DynamicSummary`)."""
+    err_unit = dyn.error_unit or "N"
+    rows = [["closed-loop simulation", "passed" if dyn.passed else "FAILED"]]
+    for label, value, unit, per_row in (
+            ("max support slip", dyn.max_slip_mm, "mm", None),
+            ("RMS tool-force error", dyn.rms_error, err_unit, dyn.rms_error_units),
+            ("max tool-force error", dyn.max_error, err_unit, dyn.rms_error_units),
+            ("peak |tau - mid| / tau_lim", dyn.peak_torque_utilization, "(1 = at the limit)", None),
+            ("time in slip", dyn.time_in_slip, "s", None), ("time separated", dyn.time_separated, "s", None),
+            ("max base deflection |q_f|", dyn.max_base_deflection, q_f_unit, None)):
+        if value is not None and np.size(value):
+            rows.append([label, _vec_text(value, unit, per_row)])
+    if dyn.diverged:
+        rows.append(["diverged", "yes"])
+    rows += [["problem", text] for text in dyn.failures[:5]]
+    return rows
+
+
+def verification_rows(verdict, verification: Optional[Mapping], units: Mapping) -> List[List[str]]:
+    """``[[quantity, value with unit]]`` of the verifications that ran (empty if none): the
+    verdict's records, with the differences nonlinear - linear from ``verification``
+    (``verify.json``)."""
     rows = []
-    nl = verdict.nonlinear if verdict.nonlinear is not None else ver.get("nonlinear")
-    if isinstance(nl, Mapping):
-        rows.append(["nonlinear statics (E) at every vertex", "passed" if nl.get("passed") else "FAILED"])
-        kinds = nonlinear_by_kind(nl, ver.get("nonlinear"), unit_of or {})
-        if kinds:
-            rows.append(["nonlinear min slack, least-effort tau' (per kind)", groups_text(kinds)])
-        elif nl.get("min_slack") is not None:
-            rows.append(["nonlinear min slack", slack_text(nl["min_slack"], nl.get("unit", "(N m torque, N contact)"))])
-        nrec = ver.get("nonlinear") or {}
-        pred = nrec.get("linear_prediction") if isinstance(nrec.get("linear_prediction"), Mapping) else {}
-        lin_groups = pred.get("min_slack_by_group") or nl.get("linear_prediction_min_slack_by_group")
-        if lin_groups:
-            rows.append(["linear-map prediction at the same points (per kind)", groups_text(parse_groups(lin_groups))])
-        for key, label, unit in (("max_tau_difference", "max |tau_a nonlinear - linear|", units.get("torque", "N m")),
-                                 ("max_f_c_difference", "max |f_c nonlinear - linear|", "N"),
-                                 ("max_moment_difference", "max |contact moment nonlinear - linear|", "N m")):
-            val = nl.get(key, nrec.get(key))
-            if key == "max_moment_difference" and (ver.get("contact") or {}).get("rows") != 6:
-                continue
-            if val is not None:
-                rows.append([label, slack_text(val, nrec.get(key.replace("max_", "") + "_unit", unit))])
-    dyn = verdict.dynamic if verdict.dynamic is not None else ver.get("simulation")
-    if isinstance(dyn, Mapping):
-        sim = {**(ver.get("simulation") or {}), **dyn}
-        err_unit = sim.get("error_unit", "N")
-        rows.append(["closed-loop simulation", "passed" if sim.get("passed") else "FAILED"])
-        for key, label, unit in (("max_slip_mm", "max support slip", "mm"), ("rms_error", "RMS tool-force error", err_unit),
-                                 ("max_error", "max tool-force error", err_unit),
-                                 ("peak_torque_utilization", "peak |tau - mid| / tau_lim", "(1 = at the limit)"),
-                                 ("time_in_slip", "time in slip", "s"), ("time_separated", "time separated", "s"),
-                                 ("max_base_deflection", "max base deflection |q_f|", units.get("q_f", "rad"))):
-            if sim.get(key) is not None and np.size(sim[key]):
-                per_row = sim.get("rms_error_units") if key in ("rms_error", "max_error") else None
-                rows.append([label, _vec_text(sim[key], unit, per_row)])
-        if sim.get("diverged"):
-            rows.append(["diverged", "yes"])
-        if sim.get("ran") is False and sim.get("reason"):
-            rows.append(["problem", f"simulation could not run: {sim['reason']}"])
-        for text in list(sim.get("problems") or sim.get("failures") or [])[:5]:
-            rows.append(["problem", str(text)])
+    if verdict.nonlinear is not None:
+        ver = verification or {}
+        six = (ver.get("contact") or {}).get("rows") == 6
+        rows += nonlinear_rows(verdict.nonlinear, ver.get("nonlinear") or {}, six, units.get("torque", "N m"))
+    if verdict.dynamic is not None:
+        rows += dynamic_rows(verdict.dynamic, units.get("q_f", "rad"))
     return rows
 
 
@@ -151,12 +151,12 @@ def verdict_banner(verdict, verification: Optional[Mapping], units: Mapping, cha
     unit_of = constraint_units(record)
     groups = min_over_rows((v.get("slacks") for v in (record or {}).get("check", {}).get("vertices", [])), unit_of)
     per_kind = groups_text(groups) if groups else by_kind_text(verdict.min_slack_by_kind, units)
-    lines = [f"linear check: min slack {slack_text(verdict.min_slack, b.get('unit', ''))}, binding {b.get('constraint')} "
-             f"at vertex {b.get('vertex')} ({b.get('kind')})" + (f"; per kind: {per_kind}" if per_kind else "")]
+    lines = [f"linear check: min slack {slack_text(verdict.min_slack, b.unit)}, binding {b.constraint} "
+             f"at vertex {b.vertex} ({b.kind})" + (f"; per kind: {per_kind}" if per_kind else "")]
     lines += [f"reason: {r}" for r in verdict.reasons]
     lines += [clearance_text(verdict.clearance)] if verdict.clearance is not None else []
     lines += [f"note: {n}" for n in verdict.notes if "clearance" not in n]
-    ver_rows = verification_rows(verdict, verification, units, unit_of)
+    ver_rows = verification_rows(verdict, verification, units)
     if ver_rows:
         shown = dict((k, v) for k, v in ver_rows if k != "problem")
         for head, keys in BANNER_ROWS:
@@ -171,22 +171,24 @@ def verdict_banner(verdict, verification: Optional[Mapping], units: Mapping, cha
         lines.append("inputs: unchanged since the solve (task, robot spec and URDF match their recorded hashes)")
     if unoptimized is not None:
         lines.append(f"unoptimized comparison state: {unoptimized.status.upper()}, min slack "
-                     f"{slack_text(unoptimized.min_slack, unoptimized.binding.get('unit', ''))}")
+                     f"{slack_text(unoptimized.min_slack, unoptimized.binding.unit)}")
     return Banner(verdict.status, verdict.accepted, HEADLINES.get(verdict.status, verdict.status), lines)
 
 
-def clearance_text(cl: Mapping) -> str:
-    """One line on the collision check (issue 12): closest pair and distance, or why it did not run."""
-    if not cl.get("ran"):
-        return f"clearance: NOT CHECKED ({cl.get('reason', 'no collision model')})"
-    if cl.get("collisions"):
-        c = min(cl["collisions"], key=lambda c: c["distance"])
-        return (f"clearance: COLLISION {c['pair'][0]} / {c['pair'][1]} ({c['kind']}) {1e3 * c['distance']:.1f} mm, "
-                f"{len(cl['collisions'])} pair(s)")
-    d = cl.get("min_distance")
-    pair = cl.get("pair") or ["", ""]
-    return (f"clearance: min distance {1e3 * d:.1f} mm between {pair[0]} and {pair[1]} ({cl.get('kind')}), "
-            f"required {1e3 * cl.get('required', 0.0):.0f} mm (collision meshes)") if d is not None else "clearance: no pairs"
+def clearance_text(cl) -> str:
+    """One line on the collision check (issue 12, a :class:`~wrenchplan.verdict.ClearanceSummary`):
+    closest pair and distance, or why it did not run."""
+    if not cl.ran:
+        return f"clearance: NOT CHECKED ({cl.reason if cl.reason is not None else 'no collision model'})"
+    if cl.collisions:
+        c = min(cl.collisions, key=lambda c: c.distance)
+        return (f"clearance: COLLISION {c.pair[0]} / {c.pair[1]} ({c.kind}) {1e3 * c.distance:.1f} mm, "
+                f"{len(cl.collisions)} pair(s)")
+    if cl.min_distance is None:
+        return "clearance: no pairs"
+    pair = cl.pair or ("", "")
+    return (f"clearance: min distance {1e3 * cl.min_distance:.1f} mm between {pair[0]} and {pair[1]} ({cl.kind}), "
+            f"required {1e3 * (cl.required or 0.0):.0f} mm (collision meshes)")
 
 
 def constraint_units(record: Optional[Mapping]) -> dict:
@@ -195,9 +197,8 @@ def constraint_units(record: Optional[Mapping]) -> dict:
     return dict(zip(cons.get("names", ()), cons.get("units", ())))
 
 
-def verification_table(key: str, verdict, verification: Optional[Mapping], units: Mapping,
-                       record: Optional[Mapping] = None) -> Optional[Table]:
-    rows = verification_rows(verdict, verification, units, constraint_units(record))
+def verification_table(key: str, verdict, verification: Optional[Mapping], units: Mapping) -> Optional[Table]:
+    rows = verification_rows(verdict, verification, units)
     if not rows:
         return None
     return Table(key, ["quantity", "value"], [["verdict", verdict.status.upper()]] + rows,

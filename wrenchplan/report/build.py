@@ -25,7 +25,7 @@ matplotlib.use("Agg")
 import numpy as np  # noqa: E402
 
 from ..beside import beside  # noqa: E402
-from ..state_check import PolytopeCheck, check_state  # noqa: E402
+from ..solve.check import PolytopeCheck, check_state  # noqa: E402
 from ..errors import InputError, NumericalError, OutputExists  # noqa: E402
 from ..io.atomic import atomic_output_dir, write_files_atomic  # noqa: E402
 from ..io.plan_file import VERIFY_FOLDERS, StoredPlan, load_plan, verify_figures  # noqa: E402
@@ -110,8 +110,7 @@ def verification_blocks(a: Analyses, figures: Dict[str, list]) -> list:
         if name not in a.stored.verification and sub not in figures:
             continue
         blocks.append(Heading("Verification" + ("" if name == "optimized" else " of the unoptimized state")))
-        table = verification_table(sub, a.verdicts[name], a.stored.verification.get(name), a.units,
-                                   a.record if name == "optimized" else a.record["unoptimized"])
+        table = verification_table(sub, a.verdicts[name], a.stored.verification.get(name), a.units)
         if table is not None:
             blocks.append(table)
         else:

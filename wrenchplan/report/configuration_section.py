@@ -24,15 +24,12 @@ def scene_surfaces(task, contact_point) -> list:
     s = task.surface
     cp = np.asarray(contact_point, float)
     out = []
-    if s.kind == "plane":
-        u, v = (s.u_axis, s.v_axis) if s.u_axis is not None else tangent_basis(s.normal)
-        ub = s.u_bounds or (-0.3 + (cp - s.point) @ u, 0.3 + (cp - s.point) @ u)
-        vb = s.v_bounds or (-0.3 + (cp - s.point) @ v, 0.3 + (cp - s.point) @ v)
-        c = s.point + 0.5 * (ub[0] + ub[1]) * u + 0.5 * (vb[0] + vb[1]) * v
-        out.append({"corners": rectangle(c, u, v, 0.5 * (ub[1] - ub[0]), 0.5 * (vb[1] - vb[0])),
-                    "colour": (0.55, 0.45, 0.3, 0.3), "label": "support surface X_c"})
+    d = s.drawing(cp)  # the surface's own shape: a rectangle (filled, translucent) or a segment
+    if "rectangle" in d:
+        c, u, v, hu, hv = d["rectangle"]
+        out.append({"corners": rectangle(c, u, v, hu, hv), "colour": (0.55, 0.45, 0.3, 0.3), "label": d["label"]})
     else:
-        out.append({"segment": np.vstack([s.point, s.end]), "colour": (0.55, 0.45, 0.3, 1.0), "label": "support bar X_c"})
+        out.append({"segment": d["segment"], "colour": (0.55, 0.45, 0.3, 1.0), "label": d["label"]})
     wall = getattr(task.environment, "task", None) if task.environment is not None else None
     if wall is not None and getattr(wall, "normal", None) is not None:  # the task object of the task file
         n, label = np.asarray(wall.normal, float), "task object (task.surface)"

@@ -16,7 +16,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from ..errors import NumericalError  # noqa: E402
-from ..polytope import Polytope, box_halfspaces, polytope_from_halfspaces  # noqa: E402
+from ..statics.polytope import Polytope, box_halfspaces, polytope_from_halfspaces  # noqa: E402
 from .polytope_draw import (AXES, axis_label, draw_sections_2d, draw_sets_3d, legend_handles,  # noqa: E402
                             section_planes, section_window, sections_at, zoom_window)
 

@@ -11,7 +11,7 @@ from typing import Dict
 import numpy as np
 from matplotlib.figure import Figure
 
-from ..slack_groups import group_columns
+from ..statics.slack_groups import group_columns
 from .configuration_section import flex_unit
 
 AXES = ("x", "y", "z", "mx", "my", "mz")
@@ -78,8 +78,9 @@ def _contact(sim, contact, title: str) -> Figure:
     if box is None:
         fn, ft = contact.normal_tangential(r.f_c)
         ax.plot(r.t, ft, label="|f_t|")
-        ax.plot(r.t, contact.mu * fn if hasattr(contact, "mu") else fn, "k--",
-                label="mu f_n" if hasattr(contact, "mu") else "f_n")
+        bound = contact.tangential_bound(fn)
+        ax.plot(r.t, fn if bound is None else bound, "k--",
+                label="f_n" if bound is None else contact.tangential_bound_label())
     else:
         for i in range(3):
             ax.plot(r.t, r.f_c[:, i], label=f"f_c,{AXES[i]}")

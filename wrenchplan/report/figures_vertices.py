@@ -18,7 +18,7 @@ from matplotlib.colors import TwoSlopeNorm  # noqa: E402
 from matplotlib.patches import Patch, Rectangle  # noqa: E402
 
 from ..model import RobotModel  # noqa: E402
-from ..slack_groups import kind_of  # noqa: E402
+from ..statics.slack_groups import kind_of  # noqa: E402
 
 BINDING = "#d62728"
 VERTEX_CMAP = "viridis"

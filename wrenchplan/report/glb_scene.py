@@ -14,7 +14,7 @@ import numpy as np
 import trimesh
 
 from ..palette import COLOURS
-from ..polytope import Polytope
+from ..statics.polytope import Polytope
 from ..io.robot_geometry import RobotGeometry, skeleton, world_triangles
 
 Z_UP_TO_Y_UP = np.array([[1.0, 0, 0, 0], [0, 0, 1.0, 0], [0, -1.0, 0, 0], [0, 0, 0, 1.0]])

@@ -19,8 +19,8 @@ from scipy.spatial import ConvexHull, QhullError  # noqa: E402
 
 from ..errors import NumericalError  # noqa: E402
 from ..palette import COLOURS  # noqa: E402
-from ..polytope import Polytope  # noqa: E402
-from ..wrench_space import section  # noqa: E402
+from ..statics.polytope import Polytope  # noqa: E402
+from ..statics.wrench_space import section  # noqa: E402
 from .robot_render import set_equal_3d  # noqa: E402
 
 NO_CONTACT = "W_e_nc"

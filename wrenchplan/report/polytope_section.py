@@ -7,15 +7,15 @@ from typing import Dict, List, Tuple
 
 import numpy as np
 
-from ..polytope import Polytope
-from ..wrench_space import section
+from ..statics.polytope import Polytope
+from ..statics.wrench_space import section
 from . import Heading, Paragraph, Table, fmt_num, fmt_vec
 from .figures_polytopes import figure_polytopes_3d, figure_sections, figure_side_by_side
 from .polytope_draw import NO_CONTACT, axis_label
 
 
 def sets_of(pc, keys=("W_e_d", "W_e_tau", "W_e_c", "W_e")) -> Dict[str, Polytope]:
-    """The sets of a :class:`~wrenchplan.state_check.PolytopeCheck` by key (``None`` ones dropped)."""
+    """The sets of a :class:`~wrenchplan.solve.check.PolytopeCheck` by key (``None`` ones dropped)."""
     p = pc.polytopes
     sets = dict(zip(("W_e_d", "W_e_tau", "W_e_c", "W_e"), (p.desired, p.torque, p.contact, p.feasible)))
     return {k: sets[k] for k in keys if sets[k] is not None}
@@ -104,9 +104,9 @@ def polytope_blocks(a, to_figure) -> list:
                               f0, "Optimized (top) vs. unoptimized (bottom) state; sections through each one's binding vertex")
     vo, vu = a.verdicts["optimized"], a.verdicts["unoptimized"]
     blocks.append(to_figure("polytopes_optimized_vs_unoptimized", fig,
-                            f"Top: optimized ({vo.status}, margin {vo.min_slack:.3f} {vo.binding['unit']}); "
-                            f"bottom: unoptimized state ({vu.status}, margin {vu.min_slack:.3f} {vu.binding['unit']}, "
-                            f"binding {vu.binding['constraint']}). Sections through each state's binding vertex "
+                            f"Top: optimized ({vo.status}, margin {vo.min_slack:.3f} {vo.binding.unit}); "
+                            f"bottom: unoptimized state ({vu.status}, margin {vu.min_slack:.3f} {vu.binding.unit}, "
+                            f"binding {vu.binding.constraint}). Sections through each state's binding vertex "
                             "(through f_e* or the centre of W_e^d where that plane does not cut W_e^d).", svg=False))
     blocks.append(Heading("With vs. without the support contact (thesis Fig. 3.8)", 3))
     if a.no_contact is None:

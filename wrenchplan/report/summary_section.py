@@ -56,11 +56,11 @@ def summary_blocks(doc, a) -> None:
                       f"{len(rec['flexible_joints'])} flexible + {len(rec['actuated_joints'])} actuated joints"],
             ["contact type", a.opt.task.contact.describe()],
             ["verdict", v.status.upper()],
-            ["feasibility margin (min slack)", f"{v.min_slack:.3f} {b['unit']}"],
-            ["binding constraint", f"{b['constraint']} at vertex {b['vertex']} ({b['kind']})"],
+            ["feasibility margin (min slack)", f"{v.min_slack:.3f} {b.unit}"],
+            ["binding constraint", f"{b.constraint} at vertex {b.vertex} ({b.kind})"],
             ["state problems", "; ".join(v.state_problems) or "none"],
-            ["unoptimized state", f"{vu.status.upper()}, margin {vu.min_slack:.3f} {ub['unit']}, binding "
-                                  f"{ub['constraint']} at vertex {ub['vertex']}"],
+            ["unoptimized state", f"{vu.status.upper()}, margin {vu.min_slack:.3f} {ub.unit}, binding "
+                                  f"{ub.constraint} at vertex {ub.vertex}"],
             ["fraction of W_e^d inside W_e", fmt_num(rec["check"]["polytopes"]["coverage_of_W_e_d"])]]
     six = len(rec["f_e_nominal"]) == 6
     doc.add(Heading("Summary"), Table("summary", ["item", "value"], rows),
@@ -80,5 +80,5 @@ def summary_blocks(doc, a) -> None:
     again = a.opt.analysis.check.min_slack
     agree = abs(again - rec["min_slack"]) <= 1e-6 * max(1.0, abs(rec["min_slack"]))
     doc.add(Paragraph(f"Re-analysis of the stored state with the plan's own task and robot (`inputs/`) gives min slack "
-                      f"{again:.6g} {b['unit']} ({'agrees with' if agree else 'DIFFERS from'} solution.json: "
-                      f"{rec['min_slack']:.6g} {b['unit']})" + ("." if agree else "; the inputs changed since the solve.")))
+                      f"{again:.6g} {b.unit} ({'agrees with' if agree else 'DIFFERS from'} solution.json: "
+                      f"{rec['min_slack']:.6g} {b.unit})" + ("." if agree else "; the inputs changed since the solve.")))

@@ -9,14 +9,14 @@ from typing import Dict, Optional
 
 import numpy as np
 
-from ..clearance import collision_model
-from ..diagnosis import errors_text
+from ..collision.clearance import collision_model
+from ..solve.diagnosis import errors_text
 from ..io.plan_inputs import input_changes
 from ..io.robot_file import read_robot_spec
 from ..io.robot_geometry import load_robot_geometry
 from ..io.task_file import read_task
 from ..model import RobotModel
-from ..surface import closest_point
+from ..surfaces import closest_point
 from . import Banner, Bullets, Document, Heading, Paragraph, to_figure
 from .configuration_section import scene_surfaces
 from .html import render_html

@@ -9,10 +9,10 @@
 * :mod:`.contact_model` — compliant support (bilateral spring 3/6 rows, Coulomb stick/slip) and wall;
 * :mod:`.controller` — the controller (3.9) with the PI wrench feedback (3.30);
 * :mod:`.trajectory` — surface samples of ``W_e^d``, vertex tour, drilling ramp;
-* :mod:`.run` — :func:`~wrenchplan.verification.run.verify_solution`, the library entry point.
+* :mod:`.run` — :func:`~wrenchplan.verification.run.verify_plan`, the library entry point on a loaded plan (:func:`wrenchplan.api.verify` loads it).
 """
 
 from .plan import VerifyPlan
-from .run import SimulationOptions, VerifyResult, verify_plan, verify_solution
+from .run import SimulationOptions, VerifyResult, verify_plan
 
-__all__ = ["SimulationOptions", "VerifyPlan", "VerifyResult", "verify_plan", "verify_solution"]
+__all__ = ["SimulationOptions", "VerifyPlan", "VerifyResult", "verify_plan"]

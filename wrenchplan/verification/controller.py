@@ -1,6 +1,6 @@
 """The wrench controller of the thesis (3.9) with the PI wrench feedback (3.30).
 
-In the METHOD.md convention (wrenches by the robot on the environment) the stiffness
+In the docs/method.md convention (wrenches by the robot on the environment) the stiffness
 relation (3.27)/(3.29) at the tool reads ``K_e dxi_e = S_e tau' - df_e`` with
 ``S_e = K_e J_e Kbar^-1 N_c S_a``. The control law is::
 
@@ -18,7 +18,7 @@ past references and stays in the convex ``W_e^d`` the plan was checked for, whil
 of a piecewise-linear tour jolt the flexible base less (friction_I's plan of commit 2c31af6
 slips 2.2 mm on the return to the apex without it, none with ``w_r`` = 10 rad/s, though
 with only 0.15 N of friction slack left). Off by default: it lags the reference by
-``2 / w_r`` [s]. ``S_e^dagger = D S_e^T (S_e D S_e^T)^-1 = S^+ Lambda`` (METHOD.md
+``2 / w_r`` [s]. ``S_e^dagger = D S_e^T (S_e D S_e^T)^-1 = S^+ Lambda`` (docs/method.md
 maps), ``D = diag(tau_lim)``; ``dxi_e`` is the measured tool displacement from ``xi_e*``
 [m] (with a 6-D task ``[dp; log3(R_e R_e*^T)]`` [m; rad], world frame, the coordinates of
 the LOCAL_WORLD_ALIGNED Jacobian ``J_e``), ``df_e`` the measured tool wrench (what the tool
@@ -35,7 +35,7 @@ import pinocchio as pin
 
 from ..model import RobotModel
 from ..state import State
-from ..stiffness import StiffnessMaps
+from ..statics.stiffness import StiffnessMaps
 
 
 @dataclass(frozen=True)

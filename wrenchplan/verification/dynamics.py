@@ -1,11 +1,11 @@
-"""Forward dynamics of the whole robot and a fixed-step integrator.
+"""The closed loop of ``verify --simulate`` on the simulation core (:mod:`wrenchplan.sim`).
 
 Equations of motion (pinocchio ABA, ``pin.aba`` with external forces ``fext``)::
 
     M(q) qddot + C(q, qdot) qdot + g(q) = S_a tau_a - S_f (K_f q_f + B_f qdot_f)
                                           - J_c^T w_c - J_e^T w_e + tau_d
 
-``w_c``, ``w_e`` are the wrenches the robot applies on the support and the wall (METHOD.md;
+``w_c``, ``w_e`` are the wrenches the robot applies on the support and the wall (docs/method.md;
 3 rows: a force [N], 6 rows: ``[force; moment]`` [N; N m] at the frame origin, world frame,
 ``J`` the LOCAL_WORLD_ALIGNED Jacobians), so the environment acts on the robot with ``-w``;
 ``tau_d`` an optional constant disturbance [N m]. Integrated with the **semi-implicit
@@ -13,7 +13,9 @@ Equations of motion (pinocchio ABA, ``pin.aba`` with external forces ``fext``)::
 ``qdot+ = qdot + h qddot(q, qdot)``, ``q+ = q + h qdot+``. The contact wrenches and the
 control are evaluated once per step (zero-order hold), as a 1 kHz controller would.
 Symplectic Euler keeps the energy error of a conservative system bounded (no drift), with
-an oscillation of order ``h``.
+an oscillation of order ``h``. The loop, the ABA step, the ``fext`` attachment of the contact
+wrenches and the recorder are the core's (:func:`wrenchplan.sim.integrator.integrate`); this
+module states what one step loads and what is recorded.
 """
 
 from __future__ import annotations
@@ -26,6 +28,9 @@ import pinocchio as pin
 
 from ..arrays import readonly
 from ..model import RobotModel
+from ..sim.integrator import integrate, semi_implicit_velocity
+from ..sim.robot import Dynamics, FrameWrench, contiguous
+from ..sim.series import TimeSeries
 from .controller import WrenchController
 
 
@@ -86,37 +91,6 @@ class SimulationRun:
                 object.__setattr__(self, key, readonly(value))
 
 
-class _Attachment:
-    """Applies the environment's reaction ``-w`` at the origin of a frame through ``fext``.
-
-    The wrench on the robot, ``-w = -[f; n]`` (world), at the frame origin is, in the parent
-    joint's local frame, ``(R_i^T (-f), R_i^T (-n) + t_if x R_i^T (-f))`` with ``R_i`` the
-    joint rotation and ``t_if`` the frame offset in the joint frame (``frame.placement``).
-    """
-
-    def __init__(self, model: pin.Model, frame: int) -> None:
-        fr = model.frames[frame]
-        self.joint = fr.parentJoint
-        t = np.array(fr.placement.translation)
-        self.T = np.array([[0.0, -t[2], t[1]], [t[2], 0.0, -t[0]], [-t[1], t[0], 0.0]])
-
-    def wrench(self, data: pin.Data, w_on_env: np.ndarray) -> np.ndarray:
-        """The reaction to ``w_on_env`` (3 or 6 rows) as a local spatial force ``[f; n]`` of the parent joint."""
-        Rt = data.oMi[self.joint].rotation.T
-        fj = Rt @ (-w_on_env[:3])
-        nj = self.T @ fj
-        if len(w_on_env) == 6:
-            nj = nj + Rt @ (-w_on_env[3:])
-        return np.concatenate([fj, nj])
-
-
-def _index(idx: np.ndarray):
-    """A slice when the indices are contiguous (faster in the loop), else the array."""
-    if len(idx) and np.array_equal(idx, np.arange(idx[0], idx[0] + len(idx))):
-        return slice(int(idx[0]), int(idx[0]) + len(idx))
-    return idx
-
-
 def simulate(model: RobotModel, q0: np.ndarray, v0: np.ndarray, dt: float, steps: int,
              controller: Optional[WrenchController] = None, support=None, wall=None,
              f_d: Optional[np.ndarray] = None, B_f: Optional[np.ndarray] = None,
@@ -135,8 +109,9 @@ def simulate(model: RobotModel, q0: np.ndarray, v0: np.ndarray, dt: float, steps
         record_every: sampling of the time series [steps].
         max_speed: ``|qdot|_inf`` [rad/s] beyond which the run counts as diverged.
     """
-    M, d = model.model, model.data
-    fi, ai = _index(model.flex_idx), _index(model.act_idx)
+    dyn = Dynamics(model.model, model.data)
+    M, d = dyn.model, dyn.data
+    fi, ai = contiguous(model.flex_idx), contiguous(model.act_idx)
     fc_id, fe_id = model.support_frame, model.task_frame
     nf = model.n_f
     K_f = model.spec.K_f if base_spring else np.zeros((nf, nf))
@@ -147,38 +122,35 @@ def simulate(model: RobotModel, q0: np.ndarray, v0: np.ndarray, dt: float, steps
     n_c = support.rows if support is not None else 3
     if f_d is None:
         f_d = np.tile(np.zeros(n_e) if controller is None else controller.f_e0, (steps, 1))
-    q, v = np.array(q0, float), np.array(v0, float)
-    fext = pin.StdVec_Force()
-    fext.extend([pin.Force.Zero() for _ in range(M.njoints)])
-    at_c, at_e = _Attachment(M, fc_id), _Attachment(M, fe_id)
+    fext = dyn.external_forces()
+    at_c, at_e = FrameWrench(M, fc_id), FrameWrench(M, fe_id)
     ref_c, ref_e = fext[at_c.joint], fext[at_e.joint]  # set in place through .vector
     shared = at_c.joint == at_e.joint
-    w_c = np.zeros(6)
-    rec = {k: [] for k in ("t", "q", "v", "f_e", "f_d", "f_r", "f_c", "ratio", "slip", "slipping", "contact", "tau",
-                           "energy")}
+    rec = TimeSeries(("t", "q", "v", "f_e", "f_d", "f_r", "f_c", "ratio", "slip", "slipping", "contact", "tau",
+                      "energy"))
     peak = np.zeros(model.n_a)
-    slip_steps = sep_steps = 0
-    fc_peak, diverged = np.zeros(n_c), False
     tau = np.zeros(model.nv)
-    world = pin.LOCAL_WORLD_ALIGNED
-    for k in range(steps):
-        pin.forwardKinematics(M, d, q, v)
+    s = {"w_c": np.zeros(6), "slip_steps": 0, "sep_steps": 0, "fc_peak": np.zeros(n_c), "diverged": False}
+
+    def load(k, t, q, v):
+        """Contact wrenches into ``fext``, base spring/damper and control into ``tau`` (zero-order hold)."""
+        dyn.kinematics(q, v)
         f_c = np.zeros(n_c)
         f_e = np.zeros(n_e)
         if support is not None:
-            oMc = pin.updateFramePlacement(M, d, fc_id)
-            f_c = support.wrench(oMc, pin.getFrameVelocity(M, d, fc_id, world).vector)
-            w_c = at_c.wrench(d, f_c)
-            ref_c.vector = w_c
-            slip_steps += support.slipping
-            sep_steps += not support.in_contact
-            np.maximum(fc_peak, np.abs(f_c), out=fc_peak)
+            oMc = dyn.frame_placement(fc_id)
+            f_c = support.wrench(oMc, dyn.frame_velocity(fc_id).vector)
+            s["w_c"] = at_c.wrench(d, f_c)
+            ref_c.vector = s["w_c"]
+            s["slip_steps"] += support.slipping
+            s["sep_steps"] += not support.in_contact
+            np.maximum(s["fc_peak"], np.abs(f_c), out=s["fc_peak"])
         if wall is not None or controller is not None:
-            oMe = pin.updateFramePlacement(M, d, fe_id)
+            oMe = dyn.frame_placement(fe_id)
         if wall is not None:
-            f_e = wall.wrench(oMe, pin.getFrameVelocity(M, d, fe_id, world).vector)
+            f_e = wall.wrench(oMe, dyn.frame_velocity(fe_id).vector)
             w_e = at_e.wrench(d, f_e)
-            ref_e.vector = w_e + w_c if shared else w_e
+            ref_e.vector = w_e + s["w_c"] if shared else w_e
         tau[:] = tau_d
         tau[fi] -= K_f @ q[fi] + B_f @ v[fi]
         cmd = np.zeros(model.n_a)
@@ -189,25 +161,30 @@ def simulate(model: RobotModel, q0: np.ndarray, v0: np.ndarray, dt: float, steps
             np.maximum(peak, np.abs(cmd - mid) / lim, out=peak)
             if controller.gains.reference_bandwidth > 0.0:
                 f_r = controller.reference
-        if k % record_every == 0:
-            if not (np.all(np.isfinite(v)) and np.abs(v).max() < max_speed):
-                diverged = True
-                break
-            ratio = support.friction_ratio(f_c) if support is not None else 0.0
-            slip = support.slip if support is not None else 0.0
-            for key, val in (("t", k * dt), ("q", q.copy()), ("v", v.copy()), ("f_e", f_e), ("f_d", f_d[k]),
-                             ("f_r", np.array(f_r)), ("f_c", f_c), ("ratio", ratio), ("slip", slip), ("tau", cmd),
-                             ("slipping", bool(support is not None and support.slipping)),
-                             ("contact", bool(support is None or support.in_contact)),
-                             ("energy", mechanical_energy(model, q, v))):
-                rec[key].append(val)
-        a = pin.aba(M, d, q, v, tau, fext)
-        v = v + dt * a
-        q = q + dt * v
-    arr = {k: np.array(val) for k, val in rec.items()}
+        s["last"] = (f_c, f_e, f_r, cmd)
+        return tau
+
+    def sample(k, t, q, v):
+        if not (np.all(np.isfinite(v)) and np.abs(v).max() < max_speed):
+            s["diverged"] = True
+            return False
+        f_c, f_e, f_r, cmd = s["last"]
+        ratio = support.friction_ratio(f_c) if support is not None else 0.0
+        slip = support.slip if support is not None else 0.0
+        rec.add(t=k * dt, q=q.copy(), v=v.copy(), f_e=f_e, f_d=f_d[k], f_r=np.array(f_r), f_c=f_c, ratio=ratio,
+                slip=slip, tau=cmd, slipping=bool(support is not None and support.slipping),
+                contact=bool(support is None or support.in_contact), energy=mechanical_energy(model, q, v))
+        return True
+
+    def velocity(q, v, tau):
+        return semi_implicit_velocity(v, dyn.aba(q, v, tau, fext), dt)
+
+    integrate(q0, v0, dt, steps, load, velocity, sample, record_every)
+    arr = rec.arrays()
+    fc_peak = s["fc_peak"]
     return SimulationRun(
         arr["t"], arr["q"], arr["v"], arr["q"][:, fi], arr["f_e"], arr["f_d"], arr["f_r"], arr["f_c"], arr["ratio"],
         arr["slip"], arr["slipping"], arr["contact"], arr["tau"], arr["energy"], peak,
-        slip_steps * dt, sep_steps * dt, float(fc_peak[:3].max()), float(fc_peak[3:].max(initial=0.0)),
-        diverged, dt,
+        s["slip_steps"] * dt, s["sep_steps"] * dt, float(fc_peak[:3].max()), float(fc_peak[3:].max(initial=0.0)),
+        s["diverged"], dt,
     )

@@ -12,7 +12,7 @@ are contact compliances [m/N]: zero holds the contacts rigidly (the nonlinear ch
 spring stiffness inverse reproduces a simulated rest state. Two closures fix the
 ``n_a - n_e`` redundant directions of ``tau'``:
 
-* ``"least-norm"`` (METHOD.md, thesis 3.32): ``min 1/2 tau'^T D^-1 tau'`` s.t. ``F = 0``,
+* ``"least-norm"`` (docs/method.md, thesis 3.32): ``min 1/2 tau'^T D^-1 tau'`` s.t. ``F = 0``,
   solved by Newton on the KKT system ``[grad f + A^T lam; F] = 0`` (``A = dF/dx`` analytic,
   the Lagrangian Hessian ``d(A^T lam)/dx`` by central differences);
 * ``"controller"``: ``tau' = P z`` with ``P = S_e^dagger(q*)`` fixed, ``z in R^n_e`` — what the

@@ -11,11 +11,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Optional
 
-from ..analysis import StateAnalysis, analyze_state
+from ..statics.analysis import StateAnalysis, analyze_state
 from ..errors import InputError
 from ..model import RobotModel
 from ..state import State
-from ..task_spec import TaskSpec
+from ..spec.task_spec import TaskSpec
 from ..verdict import Verdict
 
 STATES = ("optimized", "unoptimized")
@@ -28,7 +28,7 @@ class VerifyPlan:
     Attributes:
         task, model: the task and the robot the plan was solved for.
         state_name: ``"optimized"`` or ``"unoptimized"``; state: that state.
-        analysis: :func:`~wrenchplan.analysis.analyze_state` of it (maps, vertex check).
+        analysis: :func:`~wrenchplan.statics.analysis.analyze_state` of it (maps, vertex check).
         verdict: the verdict the solve stored for it (``solution.json``), before any
             verification; ``verify`` joins its results to it.
         folder: the results folder (``None`` for a plan built in memory).

@@ -12,7 +12,7 @@ The static check always runs; a plan the simulation cannot model (a contact kind
 simulated model) gets its static result and a dynamic part that did not pass, with the
 reason. The outcome is the stored verdict of the state joined with both parts
 (:meth:`wrenchplan.verdict.Verdict.with_verification`): the one decision. Nothing is read
-or written here except through :func:`wrenchplan.io.plan_file.load_plan`.
+or written here: :func:`wrenchplan.api.verify` loads the stored plan.
 """
 
 from __future__ import annotations
@@ -20,29 +20,27 @@ from __future__ import annotations
 import logging
 import time
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Optional
 
 import numpy as np
 
-from ..clearance import collision_model
+from ..collision.clearance import collision_model
 from ..errors import InputError
-from ..io.plan_file import load_plan
 from ..progress import progress
 from ..verdict import Verdict
 from . import dynamics
-from .contact_model import ContactParams, SimulationUnsupported, SpringContact, support_contact
+from .contact_model import ContactParams, SimulationUnsupported, support_contact, task_wall
 from .controller import ControllerGains, build_controller
 from .dynamics import SimulationRun
 from .plan import STATES, VerifyPlan
-from ..slack_groups import min_by_group
+from ..statics.slack_groups import min_by_group
 from .static_check import NonlinearCheck, check_nonlinear
 from .summary import SimulationSummary, summarize_run
 from .trajectory import WrenchTrajectory, drilling_ramp, vertex_tour
 
 log = logging.getLogger("wrenchplan")
-__all__ = ["STATES", "SimulationOptions", "SimulationResult", "VerifyPlan", "VerifyResult", "check_nonlinear",
-           "simulate_plan", "verify_plan", "verify_solution"]
+__all__ = ["STATES", "SimulationOptions", "VerifyPlan", "VerifyResult", "VerifySimulation", "check_nonlinear",
+           "simulate_plan", "verify_plan"]
 
 
 @dataclass(frozen=True)
@@ -68,7 +66,7 @@ class SimulationOptions:
 
 
 @dataclass(frozen=True)
-class SimulationResult:
+class VerifySimulation:
     """A simulated plan: the run, the trajectory it followed, and its summary."""
 
     run: SimulationRun
@@ -88,12 +86,12 @@ def build_contacts(plan: VerifyPlan, options: SimulationOptions = SimulationOpti
     m, st = plan.model, plan.state
     oMc, oMe = m.placement(st.q, m.support_frame), m.placement(st.q, m.task_frame)
     support = support_contact(plan.task.contact, options.support, oMc, st.f_c)
-    wall = SpringContact.preloaded(options.wall, oMe.translation, plan.task.wrench_set.nominal, oMe.rotation)
+    wall = task_wall(options.wall, oMe, plan.task.wrench_set.nominal)
     return support, wall, oMe
 
 
 def simulate_plan(plan: VerifyPlan, options: SimulationOptions = SimulationOptions(),
-                  trajectory: Optional[WrenchTrajectory] = None) -> SimulationResult:
+                  trajectory: Optional[WrenchTrajectory] = None) -> VerifySimulation:
     """Run the closed loop from ``q*`` at rest along ``trajectory`` (default :func:`plan_trajectory`)."""
     traj = plan_trajectory(plan, options) if trajectory is None else trajectory
     support, wall, oMe = build_contacts(plan, options)
@@ -107,7 +105,7 @@ def simulate_plan(plan: VerifyPlan, options: SimulationOptions = SimulationOptio
     wall_time = time.perf_counter() - t0
     summary = summarize_run(plan.model, plan.task.contact, run, traj, options.slip_tol, wall_time,
                             plan.analysis.maps, plan.state.f_c, plan.task.wrench_set.nominal)
-    return SimulationResult(run, traj, summary)
+    return VerifySimulation(run, traj, summary)
 
 
 def dynamic_record(summary: Optional[SimulationSummary], error: Optional[str] = None) -> dict:
@@ -174,7 +172,7 @@ class VerifyResult:
 
     plan: VerifyPlan
     nonlinear: NonlinearCheck
-    simulation: Optional[SimulationResult]
+    simulation: Optional[VerifySimulation]
     simulation_error: Optional[str]
     verdict: Verdict
     options: SimulationOptions = field(default_factory=SimulationOptions)
@@ -227,13 +225,3 @@ def verify_plan(plan: VerifyPlan, samples: int = 0, simulate: bool = False, seed
             dyn = with_motion_clearance(dyn, plan, sim.run.q)
     verdict = plan.verdict.with_verification(nonlinear=rec, dynamic=dyn)
     return VerifyResult(plan, nl, sim, error, verdict, options)
-
-
-def verify_solution(folder: Path, samples: int = 0, simulate: bool = False, state: str = "optimized",
-                    seed: int = 0, options: SimulationOptions = SimulationOptions()) -> VerifyResult:
-    """Check a results folder written by ``wrenchplan solve`` (:func:`verify_plan` on one of its states)."""
-    if samples < 0:
-        raise InputError(f"the number of surface samples must be >= 0, got {samples}", key="samples")
-    if state not in STATES:
-        raise InputError(f"unknown state '{state}'", key="state", choices=STATES)
-    return verify_plan(VerifyPlan.from_stored(load_plan(Path(folder)), state), samples, simulate, seed, options)

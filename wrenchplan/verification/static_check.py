@@ -2,7 +2,7 @@
 
 At every vertex of ``W_e^d`` (and ``samples`` seeded points on its surface) the full
 equilibrium (E) with both contacts held rigidly (:mod:`.nonlinear_static`), once with the
-least-effort ``tau'`` (METHOD.md) and once with ``tau'`` in the range of
+least-effort ``tau'`` (docs/method.md) and once with ``tau'`` in the range of
 ``S_e^dagger(q*)`` (what the PI feedback (3.30) realises at rest). Torque and contact
 slacks use the task's torque and contact margins and **no wrench ball**: the ball of the
 solve (3.25) pads the linear prediction, which this check replaces by the exact solution.
@@ -23,10 +23,10 @@ from typing import Tuple
 
 import numpy as np
 
-from ..feasibility import check_response
-from ..response import TorqueBox, VertexResponse
-from ..slack_groups import min_by_group
-from ..task_spec import Margins
+from ..statics.feasibility import check_response
+from ..statics.response import TorqueBox, VertexResponse
+from ..statics.slack_groups import min_by_group
+from ..spec.task_spec import Margins
 from .controller import feedback_map
 from .nonlinear_static import Equilibrium, solve_with_continuation
 from .trajectory import surface_samples
@@ -39,7 +39,7 @@ LINEAR_PREDICTION = "linear prediction at the same points and margins as the non
 class PointResult:
     """The nonlinear equilibrium at one task wrench and its comparison with the linear maps.
 
-    ``equilibrium``: least-effort ``tau'`` (the check of METHOD.md); ``controller``: ``tau'``
+    ``equilibrium``: least-effort ``tau'`` (the check of docs/method.md); ``controller``: ``tau'``
     restricted to the range of ``S_e^dagger(q*)``. ``slacks``, ``controller_slacks`` and
     ``linear_slacks`` (order of ``NonlinearCheck.names``, units ``NonlinearCheck.units``)
     use the same margins; ``linear_*`` from ``B_tau``, ``B_c``.
@@ -125,7 +125,7 @@ class NonlinearCheck:
         return {k: float(S[:, c].min()) for k, c in cols.items()}
 
     def by_group(self, attr: str = "slacks") -> dict:
-        """Smallest slack per constraint group, labelled with its unit (:func:`~wrenchplan.slack_groups.min_by_group`)."""
+        """Smallest slack per constraint group, labelled with its unit (:func:`~wrenchplan.statics.slack_groups.min_by_group`)."""
         return min_by_group(np.array([getattr(p, attr) for p in self.points]), self.kinds, self.units)
 
     def record(self) -> dict:

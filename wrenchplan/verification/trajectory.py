@@ -20,7 +20,7 @@ from typing import Tuple
 import numpy as np
 
 from ..arrays import readonly
-from ..polytope import convex_hull
+from ..statics.polytope import convex_hull
 
 
 @dataclass(frozen=True)
