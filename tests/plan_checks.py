@@ -1,4 +1,4 @@
-"""Independent checks of a plan (METHOD.md, "What a plan must survive"), from the robot
+"""Independent checks of a plan (docs/method.md, "The wrench polytopes and the inclusion check"), from the robot
 model alone: pinocchio and numpy only, nothing from wrenchplan's analysis code.
 
 ``K_geo`` is built by central finite differences of the bracket of (E); the vertex

@@ -1,5 +1,5 @@
 """The six reference tasks of thesis Tables 3.2 and 3.3: `solve` finds a feasible plan for
-each, and the plan survives the independent checks of METHOD.md from the robot model alone."""
+each, and the plan survives the independent checks of docs/method.md from the robot model alone."""
 
 from __future__ import annotations
 

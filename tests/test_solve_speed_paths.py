@@ -96,7 +96,7 @@ def test_vertex_slacks_equal_the_check(dual_panda, name):
 
 
 def test_stiffness_maps_against_the_textbook_formulas(dual_panda):
-    """The factorised maps equal METHOD.md's formulas written with explicit inverses."""
+    """The factorised maps equal the formulas of docs/method.md written with explicit inverses."""
     task = read_task(ROOT / "tasks" / "friction_I.yaml")
     ik = next(ik_solutions(dual_panda, task))
     m = dual_panda

@@ -1,5 +1,5 @@
 """Stiffness maps (wrenchplan/statics/stiffness.py) against a direct solve of the KKT system of
-METHOD.md "What a plan must survive": unknowns (dq, df_c, tau'), equations
+docs/method.md: unknowns (dq, df_c, tau'), equations
 Kbar dq + J_c^T df_c - S_a tau' = -J_e^T df_e, J_c dq = 0, J_e dq = 0, least D^-1-weighted tau'."""
 
 from __future__ import annotations

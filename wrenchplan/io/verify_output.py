@@ -69,7 +69,7 @@ def verify_summary(result) -> dict:
         },
         "nonlinear": {
             "passed": nl.passed,
-            "closures": {"least-effort": "min tau'^T D^-1 tau' (METHOD.md), contacts held rigidly",
+            "closures": {"least-effort": "min tau'^T D^-1 tau' (docs/method.md), contacts held rigidly",
                          "controller": "tau' = S_e^dagger(q*) z (the PI feedback (3.30) at rest), "
                                        "contacts held rigidly"},
             "margins": {"torque": plan.task.margins.torque, "contact": plan.task.margins.contact, "wrench_ball": 0.0},
