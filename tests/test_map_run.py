@@ -150,6 +150,9 @@ def test_report_section_of_a_map_folder(local_map):
     blocks = map_blocks(folder)
     counts = {r[0]: r[1] for b in blocks if isinstance(b, Table) and b.key == "map_counts" for r in b.rows}
     assert counts["feasible"] == "1" and counts["infeasible"] == "1" and counts["unreachable"] == "2"
+    # the statistics say what they cover: the two solved points, not the unreachable ones
+    assert counts["solve time per point"].endswith("over the 2 solved points; 2 unreachable points have no solve time")
+    assert counts["min slack range"].endswith("over the 2 solved points; 2 unreachable points have no min slack")
     assert any(isinstance(b, Figure) and b.png[:4] == b"\x89PNG" for b in blocks)
     assert Document("t", blocks).figures
 

@@ -118,6 +118,59 @@ def test_a_name_from_the_file_stem_is_made_safe():
     assert label_from_stem("my task (v2)") == "my_task__v2_" and is_label(label_from_stem("x" * 300))
 
 
+# -- every default output lies directly inside reports/ (issue 26) ---------------------------------
+
+def test_every_default_output_lies_directly_inside_reports():
+    """``reports/`` is the one default root (ignored by .gitignore, README "Where outputs go")."""
+    assert atomic.DEFAULT_ROOTS == ("reports",) and "reports/*" in (ROOT / ".gitignore").read_text().split()
+    expected = {"solve": "reports/x", "robot": "reports/robot_x", "simulate": "reports/sim_x", "modes": "reports/modes_x"}
+    assert {c: atomic.default_output(c, "x") for c in expected} == {c: Path(p) for c, p in expected.items()}
+    with pytest.raises(Exception, match="not a valid name"):
+        atomic.default_output("simulate", "../x")
+    readme = (ROOT / "README.md").read_text()
+    table = readme[readme.index("### Where outputs go"):]
+    for command, folder in (("solve", "reports/<task name>/"), ("robot", "reports/robot_<robot name>/"),
+                            ("simulate", "reports/sim_<scenario name>/"), ("modes", "reports/modes_<robot name>/")):
+        assert f"`{folder}`" in table.split(f"| `{command} ")[1].split("\n")[0], command
+
+
+def test_each_command_writes_by_default_where_the_table_says(monkeypatch):
+    """The folder each command checks (and then writes) without --out, before any work."""
+    from wrenchplan.api import commands
+
+    class Checked(Exception):
+        pass
+
+    def refuse(path, *args, **kwargs):
+        raise Checked(Path(path))
+
+    monkeypatch.setattr(commands, "check_writable", refuse)
+    calls = {"solve": lambda: commands.solve_and_write(TINY_TASK),
+             "robot": lambda: commands.describe_robot(TINY_ROBOT),
+             "simulate": lambda: commands.simulate_scenario(ROOT / "scenarios" / "push_x.yaml"),
+             "modes": lambda: commands.modes_to(ROOT / "robots" / "mast_iiwa.yaml")}
+    names = {"solve": "tiny_box", "robot": "tiny", "simulate": "push_x", "modes": "mast_iiwa"}
+    for command, call in calls.items():
+        with pytest.raises(Checked) as exc:
+            call()
+        assert exc.value.args[0] == atomic.default_output(command, names[command]), command
+        assert exc.value.args[0].parts[0] == "reports"
+    assert "reports/sim_<scenario name>" in " ".join(run("simulate", "--help").output.split())
+
+
+def test_a_user_folder_named_like_the_old_default_root_is_a_user_folder(tmp_path, monkeypatch):
+    """``runs/`` (simulate's default before issue 26) is no default root now: ``--out runs``
+    holding a user's files is refused as any folder wrenchplan did not write."""
+    task = user_tree(tmp_path)
+    monkeypatch.chdir(task.parent)
+    before = snapshot(tmp_path)
+    res = run("solve", task, "--out", "runs", "--overwrite")
+    assert res.exit_code == 2 and "not written by wrenchplan" in res.output, res.output
+    res = run("solve", task, "--out", "reports", "--overwrite")
+    assert res.exit_code == 2 and "default output folder itself" in res.output, res.output
+    assert snapshot(tmp_path) == before
+
+
 # -- --out is resolved before it is checked -------------------------------------------------------
 
 def test_out_through_a_missing_folder_and_dotdot_is_the_existing_folder(tmp_path, monkeypatch):

@@ -126,7 +126,7 @@ def test_report_builds_for_every_reference_task(solutions, name, tmp_path):
     for ref in re.findall(r"\]\((figures/[^)]+)\)", md):
         assert (out / ref).is_file(), ref
     html = (out / "report.html").read_text()
-    assert "<script" not in html.lower() and 'src="data:image/png;base64,' in html
+    assert html.lower().count("<script") == 2 and 'src="data:image/png;base64,' in html  # only the 3D view
     assert ("FEASIBLE" in md.upper()) and f"{sol['binding']['slack']:.3f}" in md
 
 

@@ -205,7 +205,8 @@ def test_report_files_and_figures_exist(report):
         assert img["src"].startswith("data:image/png;base64,")
         assert base64.b64decode(img["src"].split(",", 1)[1]) == by_name[img["id"][4:]]
         assert img["alt"]
-    assert not re.search(r"<script|<link|@import|https?://|src=\"(?!data:)", html), "report.html must be self-contained"
+    assert not re.search(r"<link|@import|https?://|src=\"(?!data:)", html), "report.html must be self-contained"
+    assert html.count("<script") == 2  # the 3D view's bundle and its mount call (tests/test_report_browser.py)
     mask = os.umask(0)
     os.umask(mask)
     assert (out / "report.html").stat().st_mode & 0o777 == 0o666 & ~mask  # the umask, not 0600

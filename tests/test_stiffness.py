@@ -153,3 +153,32 @@ def test_degenerate_jacobians_raise(dual_panda):
         compute_stiffness_maps(Kbar, J_e, m.act_idx, K_a, m.tau_lim, np.vstack([J_c[:2], J_c[1]]))
     with pytest.raises(NumericalError):  # no task Jacobian at all
         compute_stiffness_maps(Kbar, np.zeros_like(J_e), m.act_idx, K_a, m.tau_lim, J_c)
+
+
+@pytest.mark.parametrize("rows_c, rows_e", [(3, 6), (6, 6), (6, 3)])
+def test_explicit_formulas_with_an_unsymmetric_Kbar(dual_panda, rows_c, rows_e):
+    """With task or grip moments K_geo, hence Kbar, is not symmetric: every map equals its
+    formula with the inverses written out (3.19, 3.28, 3.30), so a transposed ``Kbar^-1``
+    (the same matrix only for a symmetric Kbar) is caught."""
+    m = dual_panda
+    _, q, K_a, Kbar, J_c, J_e = _state(m, 61, rows_c, rows_e)
+    asym = np.abs(Kbar - Kbar.T).max() / np.abs(Kbar).max()
+    assert asym > 1e-4, asym
+    maps = compute_stiffness_maps(Kbar, J_e, m.act_idx, K_a, m.tau_lim, J_c)
+    Ki = np.linalg.inv(Kbar)
+    N_c = np.eye(m.nv) - J_c.T @ np.linalg.inv(J_c @ Ki @ J_c.T) @ J_c @ Ki
+    Lam = J_e @ Ki @ N_c @ J_e.T
+    S = (J_e @ Ki @ N_c)[:, m.act_idx]
+    D = np.diag(m.tau_lim)
+    _close(maps.N_c, N_c)
+    _close(maps.Lambda, Lam)
+    _close(maps.K_e, np.linalg.inv(Lam))
+    _close(maps.S, S)
+    _close(maps.S_pinv, D @ S.T @ np.linalg.inv(S @ D @ S.T))
+    # with task moments the transposed inverse gives another projector and compliance at this
+    # state, by far more than the tolerance; with a 6-row grip and a 3-row task the asymmetry
+    # sits in the support arm, whose joints the grip holds: there the two projectors agree
+    N_t = np.eye(m.nv) - J_c.T @ np.linalg.inv(J_c @ Ki.T @ J_c.T) @ J_c @ Ki.T
+    Lam_t = J_e @ Ki.T @ N_t @ J_e.T
+    moved = max(np.abs(N_t - N_c).max() / np.abs(N_c).max(), np.abs(Lam_t - Lam).max() / np.abs(Lam).max())
+    assert (moved > 1e-6) == (rows_e == 6), moved

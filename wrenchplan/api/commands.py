@@ -44,12 +44,12 @@ def solve_and_write(task_path, out=None, overwrite: bool = False, formats: Itera
     simulation, default settings; the verdict becomes the joined one) and with
     ``with_report`` build the report last. The output is checked before anything is solved."""
     from ..errors import UnreachableError
-    from ..io.atomic import default_out
+    from ..io.atomic import default_output
     from ..progress import progress
     from ..solve import algorithm
 
     task_spec, model = load_task(Path(task_path))
-    out_dir = Path(out) if out is not None else default_out("reports", task_spec.name)
+    out_dir = Path(out) if out is not None else default_output("solve", task_spec.name)
     check_writable(out_dir, overwrite)
     try:
         plan = algorithm.solve_task(task_spec, model)
@@ -140,8 +140,8 @@ def verify_and_write(folder, out=None, overwrite: bool = False, samples: int = 0
 def simulate_scenario(scenario, out=None, overwrite: bool = False):
     """``wrenchplan simulate SCENARIO``: run the Chapter 2 scenario under each of its
     controllers and write ``timeseries.nc``, the figures and ``summary.json`` to ``out``
-    (default ``runs/<scenario name>``) atomically. Returns ``(summary, folder)``."""
-    from ..io.atomic import default_out
+    (default ``reports/sim_<scenario name>``) atomically. Returns ``(summary, folder)``."""
+    from ..io.atomic import default_output
     from ..io.scenario_file import read_scenario
     from ..io.scenario_output import write_scenario_output
     from ..mast.figures import scenario_figures
@@ -150,7 +150,7 @@ def simulate_scenario(scenario, out=None, overwrite: bool = False):
     from ..mast.scenarios import run_scenario
 
     spec = read_scenario(Path(scenario))
-    final = Path(out) if out is not None else default_out("runs", spec.name)
+    final = Path(out) if out is not None else default_output("simulate", spec.name)
     check_writable(final, overwrite)
     robot = MastRobot(read_robot_spec(Path(spec.robot)))
     log.info("simulating %s: %s for %.1f s", spec.name, ", ".join(spec.controllers), spec.duration)
@@ -185,11 +185,11 @@ def write_modes(run, out, overwrite: bool = False) -> Path:
 def modes_to(robot_spec, out=None, overwrite: bool = False, **settings):
     """``wrenchplan modes ROBOT_SPEC``: the output (default ``reports/modes_<robot>``) checked,
     the study run (:func:`modes`) and written (:func:`write_modes`). Returns ``(run, folder)``."""
-    from ..io.atomic import default_out
+    from ..io.atomic import default_output
     from ..mast.modes_run import run_modes
 
     spec = read_robot_spec(Path(robot_spec))
-    final = Path(out) if out is not None else default_out("reports", f"modes_{spec.name}")
+    final = Path(out) if out is not None else default_output("modes", spec.name)
     check_writable(final, overwrite)
     run = run_modes(spec, **settings)
     return run, write_modes(run, final, overwrite)
@@ -202,14 +202,14 @@ def describe_robot(spec, out=None, overwrite: bool = False, write_srdf=None, wri
     atomically, and with ``write_srdf`` / ``write_pairs`` the set-up as an SRDF / YAML file.
     Returns ``(description, folder)`` (:class:`~wrenchplan.robot_build.description.RobotDescription`)."""
     from ..collision.spec_model import collision_summary
-    from ..io.atomic import default_out
+    from ..io.atomic import default_output
     from ..io.robot_output import write_robot_output
     from ..io.srdf_file import SRDF_MARK, YAML_MARK, check_generated, pairs_yaml_text, srdf_text, write_generated
     from ..report.figures_robot import robot_sag_png
     from ..robot_build.description import describe_robot as describe
 
     model = RobotModel(read_robot_spec(Path(spec)))
-    out_dir = Path(out) if out is not None else default_out("reports", f"robot_{model.spec.name}")
+    out_dir = Path(out) if out is not None else default_output("robot", model.spec.name)
     check_writable(out_dir, overwrite)
     files = [(f, mark, option, fmt) for f, mark, option, fmt in
              ((write_srdf, SRDF_MARK, "--write-srdf", srdf_text), (write_pairs, YAML_MARK, "--write-pairs", pairs_yaml_text))

@@ -68,7 +68,7 @@ def modes(robot_spec, out, overwrite, as_json, imus, max_imus, n_modes, estimato
     measures the mast-end estimation error on a second simulated run. With --training mixed
     (default) the POD data also hold a closed-loop run of the proposed vibration controller
     under pushes, so that an observer built from it serves that controller. Writes summary.json,
-    modes.nc and PNG figures to --out (default reports/modes_<robot>). Exit 0, 2 bad input.
+    modes.nc and PNG figures to --out (default reports/modes_<robot name>). Exit 0, 2 bad input.
     """
     from ..api import modes_to
 

@@ -18,7 +18,7 @@ from .options import json_option, library_errors, out_option, overwrite_option
 def simulate(scenario, out, overwrite, as_json):
     """Simulate SCENARIO (scenarios/*.yaml) under each of its controllers.
 
-    Writes to --out (default runs/<scenario name>): timeseries.nc (NetCDF: q, v, tau_a, x_s,
+    Writes to --out (default reports/sim_<scenario name>): timeseries.nc (NetCDF: q, v, tau_a, x_s,
     EE errors over controller x time), x_s_error.png, ee_error.png, torque_use.png
     (ee_path.png for moving tools) and summary.json (RMS errors in mm, ratios to the
     proposed controller). Exit code 0, or 2 on bad input.

@@ -22,8 +22,14 @@ from .replace_file import _umask, atomic_file, write_text_atomic  # noqa: F401 (
 #: the final paths moved into place during the current command (the CLI's Ctrl-C message
 #: says what was and was not written); reset by :func:`begin_command`
 WRITTEN: List[Path] = []
+#: the folder every default output lies directly inside (ignored by ``.gitignore``; README
+#: "Where outputs go"), never replaced itself
+DEFAULT_ROOT = "reports"
 #: the default output roots, never replaced themselves
-DEFAULT_ROOTS = ("reports", "runs")
+DEFAULT_ROOTS = (DEFAULT_ROOT,)
+#: the default output folder of each command that writes one, under :data:`DEFAULT_ROOT`
+#: (``{name}``: the task's, scenario's or robot spec's ``name:``, a label)
+DEFAULT_FOLDERS = {"solve": "{name}", "robot": "robot_{name}", "simulate": "sim_{name}", "modes": "modes_{name}"}
 
 
 def begin_command() -> None:
@@ -54,10 +60,19 @@ def default_out(root: str, name: str) -> Path:
     return path
 
 
+def default_output(command: str, name: str) -> Path:
+    """The default output folder of ``command`` (:data:`DEFAULT_FOLDERS`) for the label
+    ``name``: ``reports/<name>`` for ``solve``, ``reports/sim_<name>`` for ``simulate``, ...
+    (:func:`default_out`: it lies directly inside ``reports/``)."""
+    if command not in DEFAULT_FOLDERS:
+        raise InputError(f"no default output for the command {command!r}", None, "command", sorted(DEFAULT_FOLDERS))
+    return default_out(DEFAULT_ROOT, DEFAULT_FOLDERS[command].format(name=name))
+
+
 def check_replaceable(final: Path) -> None:
     """Refuse an output folder that replacing would destroy more than the output: an empty
     path, the current folder or a folder holding it, the file-system root, a default output
-    root (``reports/``, ``runs/``) itself."""
+    root (``reports/``) itself."""
     text = os.fspath(final)
     if not text.strip() or not Path(text).name:
         raise InputError("not a folder name an output can be written to", text or "''", "--out")

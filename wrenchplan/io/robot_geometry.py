@@ -157,6 +157,22 @@ def world_triangles(geo: RobotGeometry, q: np.ndarray) -> tuple:
     return np.concatenate(tris), np.concatenate(cols)
 
 
+def world_mesh(geo: RobotGeometry, q: np.ndarray) -> tuple:
+    """The robot's meshes at ``q`` as one indexed mesh: ``(V, 3)`` world vertices [m] and
+    ``(F, 3)`` faces (each link's own vertex indexing kept, no vertex merging needed)."""
+    data = geo.model.createData()
+    pin.forwardKinematics(geo.model, data, q)
+    Vs, Fs, n = [], [], 0
+    for m in geo.meshes:
+        M = data.oMi[m.joint] * m.placement
+        Vs.append(m.vertices @ M.rotation.T + M.translation)
+        Fs.append(np.asarray(m.faces) + n)
+        n += len(m.vertices)
+    if not Vs:
+        return np.zeros((0, 3)), np.zeros((0, 3), dtype=int)
+    return np.concatenate(Vs), np.concatenate(Fs)
+
+
 def skeleton(geo: RobotGeometry, q: np.ndarray, frames: Sequence[str] = (), bare_only: bool = False) -> tuple:
     """Segments ``(S, 2, 3)`` parent joint -> joint (and -> named frames), joint points ``(J, 3)`` [m].
 

@@ -21,12 +21,49 @@ from .dataset import CODES  # noqa: E402
 
 MARKERS = {UNREACHABLE: ("x", "k"), ERROR: ("*", "m"), "not computed": (".", "0.5")}
 
+#: the unit of a varied key by the last named part of its dotted path (map/grid.py: any numeric
+#: key of the task file); wrench components are N (N m for a 6D wrench's moment rows 3-5)
+KEY_UNITS = {
+    **dict.fromkeys(("position", "point", "contact_point", "end", "center", "half_extents", "radius",
+                     "thickness", "u_bounds", "v_bounds", "clearance", "pose_tol"), "m"),
+    **dict.fromkeys(("rpy", "max_deflection"), "rad"),
+    **dict.fromkeys(("mu", "scale", "normal", "u_axis", "axis", "quaternion", "matrix", "weights", "seed",
+                     "pyramid_facets", "facets", "rows", "restoration_rounds", "ik_seeds", "ik_max_steps",
+                     "xtol_rel", "tau", "f_c", "geo", "posture", "config", "stiffness"), "-"),
+    **dict.fromkeys(("alpha", "contact", "wrench_ball", "tangential_tol", "max_push", "tangential"), "N"),
+    **dict.fromkeys(("alpha_moment", "torque", "torque_limits"), "N m"),
+    "min_stiffness_eig": "N m/rad",
+}
+WRENCH_KEYS = ("nominal", "deltas", "vertices", "half_widths", "samples")
+
+
+def key_unit(key: str) -> str:
+    """The unit of a varied task-file key: ``task.position.y`` m, ``contact.mu`` -,
+    ``margins.torque`` N m, ``margins.contact`` N, ``wrench_set.scale`` -,
+    ``wrench_set.deltas.1.0`` N (index 3-5 of a 6D wrench: N m); ``?`` for a key it does not know."""
+    parts = key.split(".")
+    names = [p for p in parts if not p.lstrip("-").isdigit() and p not in ("x", "y", "z")]
+    if not names:
+        return "?"
+    if parts[0] == "wrench_set" and names[-1] in WRENCH_KEYS:
+        last = parts[-1]
+        index = {"x": 0, "y": 1, "z": 2}.get(last, int(last) if last.lstrip("-").isdigit() else 0)
+        return "N m" if index >= 3 else "N"
+    if parts[0] == "solver" and names[-1] == "weights":
+        return "-"
+    return KEY_UNITS.get(names[-1], "?")
+
+
+def axis_label(key: str) -> str:
+    """``key [unit]``, the label of a map axis along a varied key."""
+    return f"{key} [{key_unit(key)}]"
+
 
 def _slice(ds):
     """The first two dimensions of the map (others at index 0) and a note on the cut."""
     dims = list(ds["status"].dims)
     cut = {d: 0 for d in dims[2:]}
-    note = ", ".join(f"{d} = {float(ds[d].values[0]):g}" for d in cut)
+    note = ", ".join(f"{d} = {float(ds[d].values[0]):g} {key_unit(d)}" for d in cut)
     return ds.isel(cut) if cut else ds, dims[:2], note
 
 
@@ -89,8 +126,8 @@ def figure_map_2d(ds) -> plt.Figure:
                 a.scatter(x[ii], y[jj], marker=marker, c=color, s=40, label=name, zorder=3)
                 if a is ax and marker not in shown:
                     shown.append(f"{marker} {name}")
-        a.set_xlabel(dx)
-        a.set_ylabel(dy)
+        a.set_xlabel(axis_label(dx))
+        a.set_ylabel(axis_label(dy))
     if shown:
         ax.set_title(ax.get_title() + "\n(" + ", ".join(shown) + ")", fontsize=10)
     fig.suptitle(_title(ds, note), fontsize=10)
@@ -123,8 +160,8 @@ def figure_map_1d(ds) -> plt.Figure:
         ax2.scatter(x[m], np.full(m.sum(), k), s=30)
     ax2.set_yticks(range(len(cats)))
     ax2.set_yticklabels(cats, fontsize=7)
-    ax2.set_ylabel("binding")
-    ax2.set_xlabel(d)
+    ax2.set_ylabel("binding constraint")
+    ax2.set_xlabel(axis_label(d))
     fig.suptitle(_title(ds, ""), fontsize=10)
     fig.tight_layout()
     return fig

@@ -32,11 +32,14 @@ from ..io.plan_file import VERIFY_FOLDERS, StoredPlan, load_plan, verify_figures
 from ..progress import progress  # noqa: E402
 from . import Bullets, Document, Figure, Heading, Paragraph, to_figure  # noqa: E402
 from .banner import kind_units, verdict_banner, verification_table  # noqa: E402
+from .bodies_section import plan_solids, state_clearances  # noqa: E402
+from ..collision.closest_pair import closest_body_pair  # noqa: E402
 from .configuration_section import flex_unit, configuration_blocks, scene_surfaces  # noqa: E402
 from .figures_stiffness import stiffness_blocks  # noqa: E402
 from .figures_vertices import vertex_blocks  # noqa: E402
 from .glb_scene import build_scene, nice_scale, scene_glb  # noqa: E402
 from .html import render_html  # noqa: E402
+from .viewer import view_blocks  # noqa: E402
 from .markdown import figure_path, render_markdown  # noqa: E402
 from .polytope_section import polytope_blocks  # noqa: E402
 from ..io.robot_geometry import load_robot_geometry  # noqa: E402
@@ -143,13 +146,17 @@ def make_report(stored: StoredPlan, display_folder: Optional[Path] = None,
         polytopes_and_vertices = far.result()
     finally:
         far.cancel()
-    doc.add(*configuration, *polytopes_and_vertices, *stiffness)
+    doc.add(*configuration, *view_blocks(glb, scale, "the plan in 3D"),
+            *polytopes_and_vertices, *stiffness)
     pngs = verify_figures(stored.folder) if verify_pngs is None else verify_pngs
     doc.add(*verification_blocks(a, pngs))
     doc.add(Heading("Files"), Bullets([
         f"`scene.glb`: glTF scene of the robot in q* (every link with visual geometry, a grey skeleton for the links "
         f"without) with the polytopes at the task frame, force scale 1 N = {scale:g} m "
-        "(a force f is drawn at p_e + scale f; Z-up world turned to glTF Y-up).",
+        "(a force f is drawn at p_e + scale f; Z-up world turned to glTF Y-up). One group node per layer: "
+        "'robot q*', 'robot unoptimized' (translucent), 'polytopes', 'bodies' (support body, task object, "
+        "'obstacle: <name>'; a half-space drawn as a finite slab), 'closest pair' (the witness points of the "
+        "closest robot-body pair at q*), 'markers' (contact point, task frame origin).",
         f"Polytope meshes written by solve in `{shown}`: " + ", ".join(f"`{m}`" for m in rec.get("meshes", []))
         + " (the unoptimized state's under `unoptimized/`).",
         "`inputs/`: the task, robot spec and URDF this plan was solved with (the report analyses and draws these).",
@@ -175,15 +182,27 @@ def _polytope_and_vertex_blocks(a: Analyses) -> list:
 
 
 def _scene(a: Analyses, geo) -> tuple:
-    rec = a.record
+    """``(force scale [m/N], GLB bytes)`` of the scene: groups ``robot q*``, ``robot unoptimized``,
+    ``polytopes``, ``bodies``, ``closest pair``, ``markers`` (:mod:`.glb_scene`)."""
+    rec, task = a.record, a.opt.task
     polys = {k: v for k, v in a.opt.mesh_polytopes().items() if not k.endswith(":moment")}  # forces only
     desired = polys.get("W_e_d", polys.get("W_e_d:force"))
     scale = nice_scale(float(np.abs(desired.vertices).max()))
-    tool = np.asarray(a.opt.task.position, float) + a.opt.analysis.task_position_error
-    surfaces = scene_surfaces(a.opt.task, rec["contact"]["point"])
+    tool = np.asarray(task.position, float) + a.opt.analysis.task_position_error
+    solids = plan_solids(task, rec["contact"]["point"])
+    drawn = {s.name for s in solids}
+    surfaces = scene_surfaces(task, rec["contact"]["point"])  # [support surface, task wall]: drawn where no body is
+    surfaces = [s for s, body in zip(surfaces, ("support", "task")) if body not in drawn]
+    pair = closest_body_pair(state_clearances(a.opt.model, task, rec["q"]))
+    closest = None
+    if pair is not None:
+        label = {s.name: s.label for s in solids}.get(pair[0], pair[0])
+        closest = (pair[1].on_robot, pair[1].on_body, pair[1].link, label, pair[1].distance)
     points = [(rec["contact"]["point"], (0.1, 0.1, 0.1, 1.0), "support contact point"),
               (tool, (0.12, 0.47, 0.71, 1.0), "task frame origin (force origin of the sets)")]
-    scene = build_scene(geo, np.array(rec["q"], float), polys, tool, scale, surfaces, points)
+    q_unopt = rec.get("unoptimized", {}).get("q")
+    scene = build_scene(geo, np.array(rec["q"], float), polys, tool, scale, surfaces, points, solids,
+                        None if q_unopt is None else np.array(q_unopt, float), closest)
     return scale, scene_glb(scene)
 
 
@@ -194,12 +213,20 @@ def _is_map_folder(folder: Path) -> bool:
 
 def make_map_report(folder: Path, display_folder: Optional[Path] = None) -> Dict[str, bytes]:
     """The report files of a map folder (:mod:`.map_section`)."""
-    from .map_section import map_blocks
+    from .map_section import best_kept_plan, map_blocks
 
     shown = Path(display_folder) if display_folder is not None else Path(folder)
     doc = Document(f"wrenchplan report: feasibility map in {shown.name}")
     doc.add(*map_blocks(folder))
+    best, glb = best_kept_plan(folder), None
+    if best is None:
+        doc.add(Paragraph("No 3D view: this map keeps no plans (`wrenchplan map --keep-plans` writes one per point)."))
+    else:
+        a = analyse(load_plan(best[0]), shown / "plans" / best[0].name)
+        scale, glb = _scene(a, load_robot_geometry(a.stored.model))
+        doc.add(*view_blocks(glb, scale, "the kept plan " + best[1]))
     files = {figure_path(f): f.png for f in doc.figures}
+    files.update({"scene.glb": glb} if glb is not None else {})
     files.update({figure_path(f, "svg"): f.svg for f in doc.figures if f.svg is not None})
     files["report.md"] = render_markdown(doc).encode("utf-8")
     files["report.html"] = render_html(doc).encode("utf-8")

@@ -1,17 +1,22 @@
 """The report's configuration section: the robot in ``q*`` and in the unoptimised state,
-with the support surface, the task wall, the contact point and the nominal wrenches."""
+with the support surface, the task wall, the obstacles (:mod:`.bodies_section`), the closest
+robot-body pair, the contact point and the nominal wrenches; then the "Bodies" table."""
 
 from __future__ import annotations
 
 import numpy as np
 
+from ..collision.closest_pair import closest_body_pair
 from ..contacts.base import tangent_basis
 from ..palette import rgba01
 from . import Heading, Paragraph, fmt_vec
 from ..io.robot_geometry import RobotGeometry
+from .bodies_section import bodies_blocks, closest_pair_text, plan_solids, state_clearances
 from .robot_render import figure_configuration, rectangle
 
 ARROW_LENGTH = 0.3  # [m] drawn for the largest nominal force of all states shown
+BODY_PAIR_COLOUR = (0.8, 0.0, 0.0)
+ROBOT_PAIR_COLOUR = (0.5, 0.0, 0.6)
 
 
 def scene_surfaces(task, contact_point) -> list:
@@ -60,15 +65,22 @@ def configuration_blocks(a, geo: RobotGeometry, to_figure) -> list:
     surfaces = scene_surfaces(task, rec["contact"]["point"])
     k, top = arrow_scale(task, [rec["f_c"], rec["unoptimized"]["f_c"]])
 
-    def panel(r, title, view, pc):
+    solids = plan_solids(task, rec["contact"]["point"])
+    obstacles = [b for b in solids if b.name not in ("support", "task")]  # support and task: the surfaces above
+    clear = {"opt": state_clearances(model, task, rec["q"]), "unopt": state_clearances(model, task, rec["unoptimized"]["q"])}
+
+    def panel(r, title, view, pc, which):
         tool = task.position + pc.analysis.task_position_error
         f_e, f_c = np.asarray(task.wrench_set.nominal[:3]), np.asarray(r["f_c"][:3], float)
-        cl = pc.verdict.clearance or {}
         segments = []
-        if cl.get("ran") and cl.get("points"):
-            pa, pb = (np.asarray(p, float) for p in cl["points"])
-            segments.append((pa, pb, (0.8, 0.0, 0.0), "closest pair (collision meshes)"))
-            title = f"{title}, min distance {1e3 * cl['min_distance']:.0f} mm" if cl.get("min_distance") is not None else title
+        pair = closest_pair_segment(clear[which])
+        if pair is not None:
+            segments.append(pair[:2] + (BODY_PAIR_COLOUR, "closest robot-body pair (collision meshes)"))
+            title = f"{title}, closest body {1e3 * pair[2]:.0f} mm"
+        cl = pc.verdict.clearance
+        if cl is not None and cl.ran and cl.points and cl.kind == "robot-robot":
+            pa, pb = (np.asarray(p, float) for p in cl.points)
+            segments.append((pa, pb, ROBOT_PAIR_COLOUR, "closest robot-robot pair (collision meshes)"))
         return {"title": f"{title}\narrows: {ARROW_LENGTH:g} m = {top:.1f} N", "q": np.array(r["q"], float), "view": view,
                 "segments": segments,
                 "points": [(r["contact"]["point"], "k", "support contact point")],
@@ -81,6 +93,7 @@ def configuration_blocks(a, geo: RobotGeometry, to_figure) -> list:
     q0[model.flex_idx] = 0.0
     shift = model.placement(q, model.task_frame).translation - model.placement(q0, model.task_frame).translation
     unit = flex_unit(model)
+    closest = closest_pair_text(clear["opt"], solids)
     text = (f"Base deflection q_f* = {fmt_vec(rec['q_f'], 4)} {unit} (flexible joints {', '.join(rec['flexible_joints'])}); "
             f"it moves the task frame by {1000 * np.linalg.norm(shift):.1f} mm against the rigid base. "
             f"Support contact point xi_c = {fmt_vec(rec['contact']['point'], 3)} m; "
@@ -88,18 +101,30 @@ def configuration_blocks(a, geo: RobotGeometry, to_figure) -> list:
             f"Robot drawn from the plan's URDF (inputs/robot.urdf): {geo.mesh_source}; the grey lines are the kinematic "
             "skeleton (joint to joint), the only drawing of links without visual geometry. "
             f"Both figures use one force-arrow scale ({ARROW_LENGTH:g} m = {top:.1f} N) and the same axis limits in "
-            "every panel.")
-    fig = figure_configuration(geo, [panel(rec, "optimized q*, oblique", (20, -60), a.opt),
-                                     panel(rec, "optimized q*, front (x-z)", (0, -90), a.opt)], surfaces,
-                               "Optimized configuration q*", frames)
-    cmp = figure_configuration(geo, [panel(rec, "optimized q*", (20, -60), a.opt),
-                                     panel(rec["unoptimized"], "unoptimized q", (20, -60), a.unopt)], surfaces,
-                               "Optimized vs. unoptimized configuration (thesis Figs. 3.19a/c, 3.24a/c)", frames)
+            "every panel." + (f" Obstacles: {', '.join(b.label[len('obstacle: '):] for b in obstacles)} (translucent "
+                              "solids)." if obstacles else "")
+            + (f" The red dashed segment joins the witness points of the closest robot-body pair "
+               f"({closest} at q*)." if closest else ""))
+    fig = figure_configuration(geo, [panel(rec, "optimized q*, oblique", (20, -60), a.opt, "opt"),
+                                     panel(rec, "optimized q*, front (x-z)", (0, -90), a.opt, "opt")], surfaces,
+                               "Optimized configuration q*", frames, obstacles)
+    cmp = figure_configuration(geo, [panel(rec, "optimized q*", (20, -60), a.opt, "opt"),
+                                     panel(rec["unoptimized"], "unoptimized q", (20, -60), a.unopt, "unopt")], surfaces,
+                               "Optimized vs. unoptimized configuration (thesis Figs. 3.19a/c, 3.24a/c)", frames,
+                               obstacles)
     return [Heading("Configuration"), Paragraph(text),
-            to_figure("configuration", fig, "The robot in q* with the support surface, the task wall, the contact point and "
-                      "the nominal wrenches (applied by the robot) as arrows."),
+            to_figure("configuration", fig, "The robot in q* with the support surface, the task wall, the obstacles, the "
+                      "closest robot-body pair, the contact point and the nominal wrenches (applied by the robot) as "
+                      "arrows."),
             to_figure("configuration_optimized_vs_unoptimized", cmp, "Optimized q* (left) and the unoptimized "
-                      "configuration (right), same arrow scale and axis limits.")]
+                      "configuration (right), same arrow scale and axis limits."),
+            *bodies_blocks(a, solids, clear["opt"])]
+
+
+def closest_pair_segment(clearances) -> tuple:
+    """``(point on the robot, point on the body, distance [m])`` of the closest robot-body pair, or ``None``."""
+    pair = closest_body_pair(clearances)
+    return None if pair is None else (pair[1].on_robot, pair[1].on_body, pair[1].distance)
 
 
 def flex_unit(model) -> str:

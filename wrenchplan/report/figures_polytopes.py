@@ -17,16 +17,19 @@ import numpy as np  # noqa: E402
 
 from ..errors import NumericalError  # noqa: E402
 from ..statics.polytope import Polytope, box_halfspaces, polytope_from_halfspaces  # noqa: E402
-from .polytope_draw import (AXES, axis_label, draw_sections_2d, draw_sets_3d, legend_handles,  # noqa: E402
-                            section_planes, section_window, sections_at, zoom_window)
+from .polytope_draw import (AXES, axis_label, clip_handle, draw_sections_2d, draw_sets_3d,  # noqa: E402
+                            legend_handles, section_planes, section_window, sections_at, shows_clip, zoom_window)
 
 VIEWS = (("view from -y", 22, -58), ("view from +x", 18, 30), ("view from above", 62, -125))
 
 
 def finish(fig: plt.Figure, keys, title: str, layout: bool = True) -> plt.Figure:
-    """Title on top, the legend of ``keys`` in a strip of fixed height at the bottom."""
+    """Title on top, the legend of ``keys`` in a strip of fixed height at the bottom (with
+    the entry of the clipping edges when the figure draws any)."""
     h = fig.get_figheight()
-    fig.legend(handles=legend_handles(keys), loc="lower center", ncol=5, fontsize=9, frameon=False)
+    handles = legend_handles(keys) + ([clip_handle()] if shows_clip(fig) else [])
+    fig.legend(handles=handles, loc="lower center", ncol=3 if shows_clip(fig) else 5,
+               fontsize=9, frameon=False)
     fig.suptitle(title, fontsize=12)
     if layout:  # fixed margins in inches: tight_layout would draw the figure twice
         w = fig.get_figwidth()
@@ -65,7 +68,8 @@ def figure_polytopes_3d(sets: Dict[str, Polytope], f0: np.ndarray, title: str,
             ax.view_init(elev, azim)
             ax.set_title(f"{name}, {view}", fontsize=10)
     h = fig.get_figheight()
-    fig.subplots_adjust(left=0.02, right=0.98, top=1 - 0.55 / h, bottom=0.5 / h, wspace=0.12, hspace=0.15)
+    fig.subplots_adjust(left=0.02, right=0.98, top=1 - 0.55 / h, bottom=(0.8 if shows_clip(fig) else 0.5) / h,
+                        wspace=0.12, hspace=0.15)  # a two-row legend with the clipping edges
     return finish(fig, rows[0][1].keys(), title, layout=False)
 
 

@@ -6,16 +6,36 @@ caller saves them (:func:`wrenchplan.io.verify_output.write_verify_output`).
 
 from __future__ import annotations
 
-from typing import Dict
+from typing import Dict, List, Sequence, Tuple
 
 import numpy as np
+from matplotlib import colormaps
 from matplotlib.figure import Figure
 
 from ..statics.slack_groups import group_columns
 from .configuration_section import flex_unit
+from .figures_vertices import arm_groups
 
 AXES = ("x", "y", "z", "mx", "my", "mz")
 KIND_LABEL = {"torque": "joint torque slack", "contact": "support slack"}
+#: one line style per joint group (support arm, task arm, shared), then more for groups of
+#: more than ten joints; with the ten colours of ``tab10`` every joint gets its own pair
+LINESTYLES = ("-", "--", "-.", ":", (0, (5, 1, 1, 1, 1, 1)), (0, (1, 1)), (0, (8, 2)), (0, (3, 1, 1, 1)))
+
+
+def joint_styles(groups: Sequence[Tuple[str, Sequence[int]]]) -> Dict[int, Tuple[tuple, object]]:
+    """``{joint index: (colour, line style)}``, every pair distinct: the joints of a group
+    take the ten ``tab10`` colours in turn, each group its own line style (a group of more
+    than ten joints the next styles), so a joint reads by its colour within its panel and
+    by its style across panels."""
+    colours = colormaps["tab10"].colors
+    out, used = {}, 0
+    for _, idx in groups:
+        idx = list(idx)
+        for i, k in enumerate(idx):
+            out[int(k)] = (tuple(colours[i % 10]), LINESTYLES[(used + i // 10) % len(LINESTYLES)])
+        used += max(1, -(-len(idx) // 10))
+    return out
 
 
 def nonlinear_figure(result) -> Figure:
@@ -105,31 +125,55 @@ def _contact(sim, contact, title: str) -> Figure:
     return fig
 
 
+def figure_joint_torques(t: np.ndarray, tau_norm: np.ndarray, names: Sequence[str],
+                         groups: Sequence[Tuple[str, Sequence[int]]], title: str) -> Figure:
+    """Normalized joint torques ``(tau - mid) / tau_lim`` [-] over ``t`` [s], one panel per
+    joint group (``groups``: ``(label, indices into names)``, e.g. the support and the task
+    arm, :func:`~wrenchplan.report.figures_vertices.arm_groups`), every joint its own colour
+    and line style (:func:`joint_styles`), its name in the panel's legend; limits at +/-1
+    (solid black)."""
+    groups = [(label, list(idx)) for label, idx in groups if len(idx)] or [("joints", list(range(len(names))))]
+    styles = joint_styles(groups)
+    n = len(groups)
+    fig = Figure(figsize=(9, 1.1 + 2.4 * n))
+    axs: List = []
+    for g, (label, idx) in enumerate(groups):
+        ax = fig.add_subplot(n, 1, g + 1, sharex=axs[0] if axs else None)
+        axs.append(ax)
+        for k in idx:
+            colour, ls = styles[k]
+            ax.plot(t, tau_norm[:, k], color=colour, ls=ls, lw=1.0, label=names[k])
+        for s in (1, -1):  # solid: the dashed style is a joint's
+            ax.axhline(s, color="k", lw=1.2)
+        ax.set_ylim(-1.15, 1.15)
+        ax.set_ylabel("(tau - mid) / tau_lim [-]", fontsize=8)
+        ax.set_title(f"{label} ({len(idx)} joints)", fontsize=9)
+        ax.grid(True, lw=0.4, alpha=0.5)
+        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False, handlelength=3.0)
+    axs[-1].set_xlabel("t [s]")
+    fig.suptitle(title, fontsize=10)
+    fig.subplots_adjust(left=0.09, right=0.76, top=1 - 0.75 / fig.get_figheight(), bottom=0.55 / fig.get_figheight(),
+                        hspace=0.55)
+    return fig
+
+
 def _torques(sim, model, title: str) -> Figure:
     r = sim.run
     mid = 0.5 * (model.tau_max + model.tau_min)
     tn = (r.tau_cmd - mid) / model.tau_lim
-    fig = Figure(figsize=(8, 4.5))
-    ax = fig.add_subplot()
-    for j, name in enumerate(model.spec.actuated_joints):
-        ax.plot(r.t, tn[:, j], lw=0.8, label=name)
-    for s in (1, -1):
-        ax.axhline(s, color="k", ls="--", lw=0.8)
-    ax.set_ylim(-1.15, 1.15)
-    ax.set_ylabel("(tau - mid) / tau_lim [-]")
-    ax.set_xlabel("t [s]")
-    ax.set_title(f"{title}: normalized joint torques (peak {sim.summary.peak_torque_utilization:.2f})")
-    ax.legend(fontsize=6, ncol=4, loc="upper center", bbox_to_anchor=(0.5, -0.15))
-    fig.tight_layout()
-    return fig
+    return figure_joint_torques(r.t, tn, model.spec.actuated_joints, arm_groups(model),
+                                f"{title}: normalized joint torques (peak {sim.summary.peak_torque_utilization:.2f})")
 
 
 def _base(sim, model, title: str) -> Figure:
     r = sim.run
+    names = model.spec.flexible_joints
+    styles = joint_styles([("base", range(len(names)))])
     fig = Figure(figsize=(8, 3.5))
     ax = fig.add_subplot()
-    for j, name in enumerate(model.spec.flexible_joints):
-        ax.plot(r.t, r.q_f[:, j], label=name)
+    for j, name in enumerate(names):
+        colour, ls = styles[j]
+        ax.plot(r.t, r.q_f[:, j], color=colour, ls=ls, label=name)
     ax.set_ylabel(f"q_f [{flex_unit(model)}]")  # the flexible joints' unit (not the actuated ones')
     ax.set_xlabel("t [s]")
     ax.set_title(f"{title}: base deflection")

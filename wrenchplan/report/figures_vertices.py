@@ -161,43 +161,66 @@ def _short(name: str) -> str:
     return name.replace("tau[", "").replace("]", "", 1) if name.startswith("tau[") else name
 
 
+#: the heat map's cell text [pt] (>= 7 pt to read at the report's scale) and the cell size
+#: [in] that holds it; cell text up to this many vertices (beyond it the cells are too narrow)
+CELL_FONT, CELL_W, CELL_H, TEXT_UP_TO = 8, 0.62, 0.3, 16
+BINDING_GID = "binding cell"
+
+
 def figure_vertex_slack(slacks: np.ndarray, names: Sequence[str], units: Sequence[str], kinds: Sequence[str],
                         scales: np.ndarray, binding: dict) -> plt.Figure:
     """Heat maps of the slack of every (constraint, vertex), one per kind. Colour: slack over
-    the constraint's half range ``scales`` (``tau_lim``, ``alpha``); text: the slack itself."""
+    the constraint's half range ``scales`` (``tau_lim``, ``alpha``); text: the slack itself
+    (up to :data:`TEXT_UP_TO` vertices). The figure grows with the vertices and constraints
+    so that the cell text is :data:`CELL_FONT` pt. The binding (vertex, constraint) cell is
+    framed (a :class:`~matplotlib.patches.Rectangle` with gid :data:`BINDING_GID`), its text
+    bold; its value and name are in the legend, above the maps, so no label covers a cell."""
     kinds_present = [k for k in ("torque", "contact") if k in kinds]
-    heights = [max(1.2, 0.24 * sum(1 for k in kinds if k == kind)) for kind in kinds_present]
-    fig, axs = plt.subplots(len(kinds_present), 1, figsize=(12, sum(heights) + 1.6 * len(kinds_present)), squeeze=False,
-                            gridspec_kw={"height_ratios": heights})
+    n_v = slacks.shape[0]
+    text = n_v <= TEXT_UP_TO
+    rows = [sum(1 for k in kinds if k == kind) for kind in kinds_present]
+    heights = [max(1.0, CELL_H * n) for n in rows]
+    left, right, top, bottom, gap = 2.4, 1.3, 1.2, 0.65, 1.0  # margins [in]
+    width = left + right + max(4.0, (CELL_W if text else 0.28) * n_v)
+    fig, axs = plt.subplots(len(kinds_present), 1, figsize=(min(width, 16.0), sum(heights) + top + bottom
+                                                            + gap * (len(kinds_present) - 1)),
+                            squeeze=False, gridspec_kw={"height_ratios": heights})
     bind_j = list(names).index(binding["constraint"]) if binding.get("constraint") in names else None
+    bind_text = ""
     for ax, kind in zip(axs[:, 0], kinds_present):
         cols = [j for j, k in enumerate(kinds) if k == kind]
         S = slacks[:, cols].T
         rel = S / np.asarray(scales, dtype=float)[cols][:, None]
         im = ax.imshow(rel, aspect="auto", cmap="RdYlGn", norm=TwoSlopeNorm(vmin=-1.0, vcenter=0.0, vmax=1.0),
                        interpolation="nearest")
-        ax.set_yticks(range(len(cols)), [_short(names[j]) + f" [{units[j]}]" for j in cols], fontsize=7)
+        ax.set_yticks(range(len(cols)), [_short(names[j]) + f" [{units[j]}]" for j in cols], fontsize=CELL_FONT)
         step = max(1, int(np.ceil(S.shape[1] / 32)))
-        ax.set_xticks(range(0, S.shape[1], step), [f"v{i}" for i in range(0, S.shape[1], step)], fontsize=8)
-        ax.set_xlabel(r"vertex of $W_e^d$")
-        fig.colorbar(im, ax=ax, label="slack / half range [-]", fraction=0.03, pad=0.01)
+        ax.set_xticks(range(0, S.shape[1], step), [f"v{i}" for i in range(0, S.shape[1], step)], fontsize=CELL_FONT)
+        ax.set_xlabel(r"vertex of $W_e^d$", fontsize=9)
+        cb = fig.colorbar(im, ax=ax, fraction=0.04, pad=0.015)
+        cb.set_label("slack / half range [-]", fontsize=8)
+        cb.ax.tick_params(labelsize=7)
+        bind_cell = (binding["vertex"], cols.index(bind_j)) if bind_j in cols else None
         for r in range(S.shape[0]):
-            for c in range(S.shape[1] if S.shape[1] <= 16 else 0):
-                ax.text(c, r, f"{S[r, c]:.1f}", ha="center", va="center", fontsize=6,
-                        color="w" if abs(rel[r, c]) > 0.75 else "k")
-        if bind_j in cols:
-            r, c = cols.index(bind_j), binding["vertex"]
-            ax.add_patch(Rectangle((c - 0.5, r - 0.5), 1, 1, fill=False, edgecolor=BINDING, linewidth=3))
-            ax.annotate(f"binding: {S[r, c]:.3g} {units[bind_j]}", (c + 0.5, r), xytext=(4, 0), textcoords="offset points",
-                        va="center", fontsize=8, fontweight="bold", color=BINDING,
-                        bbox={"facecolor": "w", "edgecolor": BINDING, "pad": 1.5})
-        ax.set_title(f"{kind} constraints (margins included" + ("; cell text: slack in its unit)" if S.shape[1] <= 16
-                                                                 else ")"), fontsize=10)
-    fig.legend(handles=[Patch(facecolor="none", edgecolor=BINDING, linewidth=2.5, label="binding (smallest slack)")],
-               loc="upper right", fontsize=8, frameon=False)
-    fig.suptitle("Slack of each constraint at each vertex (>= 0 holds, < 0 violated)", fontsize=12)
+            for c in range(S.shape[1] if text else 0):
+                ax.text(c, r, f"{S[r, c]:.1f}", ha="center", va="center", fontsize=CELL_FONT,
+                        fontweight="bold" if (c, r) == bind_cell else "normal",
+                        color="w" if abs(rel[r, c]) > 0.6 else "k")
+        if bind_cell is not None:
+            c, r = bind_cell
+            ax.add_patch(Rectangle((c - 0.5, r - 0.5), 1, 1, fill=False, edgecolor=BINDING, linewidth=3,
+                                   gid=BINDING_GID))
+            bind_text = f": {_short(names[bind_j])} at v{c}, slack {S[r, c]:.3g} {units[bind_j]}"
+        ax.set_title(f"{kind} constraints (margins included" + ("; cell text: slack in its unit)" if text else ")"),
+                     fontsize=10)
     w, h = fig.get_size_inches()
-    fig.subplots_adjust(left=2.3 / w, right=1 - 0.9 / w, bottom=0.65 / h, top=1 - 0.9 / h, hspace=1.3 / (h / len(kinds_present)))
+    fig.suptitle("Slack of each constraint at each vertex (>= 0 holds, < 0 violated)", fontsize=11,
+                 x=0.2 / w, y=1 - 0.12 / h, ha="left", va="top")
+    fig.legend(handles=[Patch(facecolor="none", edgecolor=BINDING, linewidth=2.5,
+                              label="binding (smallest slack)" + bind_text)],
+               loc="upper left", bbox_to_anchor=(0.15 / w, 1 - 0.42 / h), fontsize=9, frameon=False)
+    fig.subplots_adjust(left=left / w, right=1 - right / w, bottom=bottom / h, top=1 - top / h,
+                        hspace=gap / (sum(heights) / len(kinds_present)))
     return fig
 
 

@@ -1,7 +1,8 @@
 """``report.html``: the document as ONE self-contained static page.
 
-Images are embedded as base64 ``data:`` URIs; the only style is an inline ``<style>``;
-there are no scripts, fonts or links to fetch, so the page opens offline.
+Images are embedded as base64 ``data:`` URIs; the only style is an inline ``<style>``; the
+only script is the 3D viewer of a :class:`~.viewer.ViewerBlock` (the three.js bundle inlined
+once, the GLB base64 in the page); there are no fonts or links to fetch, so the page opens offline.
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ import re
 
 from . import Banner, Bullets, Document, Figure, Heading, Paragraph, Table
 from .markdown import alt_text
+from .viewer import VIEWER_STYLE, ViewerBlock, viewer_html, viewer_script
 
 STYLE = """
 body { font-family: sans-serif; max-width: 1400px; margin: 1.5em auto; padding: 0 1em; color: #222; line-height: 1.4; }
@@ -47,9 +49,12 @@ def data_uri(png: bytes) -> str:
 
 def render_html(doc: Document) -> str:
     """The page; tables carry ``id=key``, images ``id="fig-<name>"``."""
+    views = any(isinstance(b, ViewerBlock) for b in doc.blocks)
     out = ["<!DOCTYPE html>", '<html lang="en">', "<head>", '<meta charset="utf-8">',
-           f"<title>{html.escape(doc.title)}</title>", f"<style>{STYLE}</style>", "</head>", "<body>",
-           f"<h1>{html.escape(doc.title)}</h1>"]
+           f"<title>{html.escape(doc.title)}</title>", f"<style>{STYLE}{VIEWER_STYLE if views else ''}</style>"]
+    if views:
+        out.append(f"<script>{viewer_script()}</script>")
+    out += ["</head>", "<body>", f"<h1>{html.escape(doc.title)}</h1>"]
     for b in doc.blocks:
         if isinstance(b, Banner):
             kind = "accepted" if b.accepted else "rejected"
@@ -73,5 +78,7 @@ def render_html(doc: Document) -> str:
             alt = html.escape(alt_text(b.caption), quote=True)
             out.append(f'<figure><img id="fig-{html.escape(b.name)}" alt="{alt}" src="{data_uri(b.png)}">'
                        f"<figcaption>Figure: {_inline(b.caption)}</figcaption></figure>")
+        elif isinstance(b, ViewerBlock):
+            out.append(viewer_html(b, _inline(b.caption)))
     out += ["</body>", "</html>"]
     return "\n".join(out) + "\n"

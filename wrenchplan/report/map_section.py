@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from collections import Counter
 from pathlib import Path
-from typing import List
+from typing import List, Optional, Tuple
 
 import numpy as np
 
@@ -25,6 +25,48 @@ def _axes_text(ds) -> List[str]:
         step = f", step {v[1] - v[0]:g}" if v.size > 1 else ""
         out.append(f"`{d}`: {v[0]:g} to {v[-1]:g} ({v.size} values{step})")
     return out
+
+
+def best_kept_plan(folder: Path) -> Optional[Tuple[Path, str]]:
+    """The kept plan (``DIR/plans/<i>/``, ``map --keep-plans``) of the largest min slack among
+    the feasible points (else among all kept points with a finite slack, else the lowest
+    index) and a few words saying which (``plans/<i>/ (x = ..., min slack ...)``); ``None``
+    when the map keeps no plan."""
+    from ..map.dataset import CODES, open_map
+
+    plans = Path(folder) / "plans"
+    kept = sorted(int(p.name) for p in plans.glob("*") if p.name.isdigit() and (p / "solution.json").is_file()) \
+        if plans.is_dir() else []
+    if not kept:
+        return None
+    ds = open_map(Path(folder) / "map.nc")
+    slack = np.asarray(ds["min_slack"].values, dtype=float).ravel()
+    status = np.asarray(ds["status"].values).ravel()
+    kept = [i for i in kept if i < slack.size] or kept[:1]
+    scored = [i for i in kept if i < slack.size and np.isfinite(slack[i])]
+    feasible = [i for i in scored if status[i] == CODES["feasible"]]
+    pool = feasible or scored
+    best = max(pool, key=lambda i: (slack[i], -i)) if pool else kept[0]
+    where = ", ".join(f"{d} = {float(ds[d].values[k]):g}"
+                      for d, k in zip(ds["status"].dims, np.unravel_index(best, ds["status"].shape))) \
+        if best < slack.size else ""
+    why = ("the largest min slack of the feasible points" if feasible else
+           "the largest min slack of the kept points (none feasible)" if scored else "the first kept plan")
+    margin = f", min slack {slack[best]:.3f}" if best < slack.size and np.isfinite(slack[best]) else ""
+    return plans / str(best), f"`plans/{best}/` ({where}{margin}: {why})"
+
+
+def covers(values: np.ndarray, status: np.ndarray, names: dict, what: str) -> str:
+    """What a statistic of ``values`` (one per point, NaN where the point has none) covers:
+    `` over the N solved points; M unreachable points have no solve time``."""
+    has = np.isfinite(values)
+    missing = Counter(names[int(s)] for s in status[~has])
+    text = f" over the {int(has.sum())} solved point{'s' if has.sum() != 1 else ''}"
+    if missing:
+        parts = [f"{n} {name}" for name, n in sorted(missing.items(), key=lambda kv: (-kv[1], kv[0]))]
+        total = sum(missing.values())
+        text += f"; {', '.join(parts)} point{'s' if total != 1 else ''} {'have' if total != 1 else 'has'} no {what}"
+    return text
 
 
 def map_blocks(folder: Path) -> List[Block]:
@@ -52,10 +94,12 @@ def map_blocks(folder: Path) -> List[Block]:
                        + (" (PARTIAL map)" if int(ds.attrs.get("partial", 0)) else "")]]
     rows += [[name, str(counts.get(name, 0))] for name in list(CODES) + ["not computed"]]
     if finite.size:
-        rows.append(["min slack range", f"{finite.min():.3f} to {finite.max():.3f} {ds['min_slack'].attrs.get('units', '')}"])
-    times = np.asarray(ds["solve_time"].values, dtype=float)
+        rows.append(["min slack range", f"{finite.min():.3f} to {finite.max():.3f} {ds['min_slack'].attrs.get('units', '')}"
+                     + covers(slack.ravel(), status, names, "min slack")])
+    times = np.asarray(ds["solve_time"].values, dtype=float).ravel()
     if np.isfinite(times).any():
-        rows.append(["solve time per point", f"median {np.nanmedian(times):.2f} s, max {np.nanmax(times):.2f} s"])
+        rows.append(["solve time per point", f"median {np.nanmedian(times):.2f} s, max {np.nanmax(times):.2f} s"
+                     + covers(times, status, names, "solve time")])
     blocks: List[Block] = [
         Heading("Feasibility map"),
         Paragraph(f"Task `{ds.attrs.get('task_file', '')}` solved at every point of the grid "

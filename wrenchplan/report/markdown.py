@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from . import Banner, Bullets, Document, Figure, Heading, Paragraph, Table
+from .viewer import ViewerBlock
 
 
 def _text(text: str) -> str:
@@ -48,4 +49,7 @@ def render_markdown(doc: Document) -> str:
             out.append(f"![{_cell(alt_text(b.caption))}]({figure_path(b)})")
             extra = f" ([SVG]({figure_path(b, 'svg')}))" if b.svg is not None else ""
             out += ["", f"*Figure: {_text(b.caption)}*{extra}", ""]
+        elif isinstance(b, ViewerBlock):  # the page's interactive view; here its scene file
+            out += [f"*Interactive 3D view (in `report.html`; here the same scene: [scene.glb](scene.glb), for any "
+                    f"glTF viewer): {_text(b.caption)}*", ""]
     return "\n".join(out).rstrip() + "\n"

@@ -75,8 +75,8 @@ def polytope_blocks(a, to_figure) -> list:
         f"Sets of task wrenches f_e (applied by the tool on the task object, world frame, {units}): W_e^d desired "
         "(blue, drawn on top), W_e^tau reachable within the joint torque limits (orange, dashed), W_e^c keeping the "
         "support force in W_c (green, dash-dot), W_e = W_e^tau ∩ W_e^c feasible (red). Unbounded sets are clipped to "
-        f"the box {fmt_vec(clip['min'], 0)} .. {fmt_vec(clip['max'], 0)} ({units}) around f_e*; the cross marks the "
-        "section point." + (" 6D wrenches: force sets at the nominal moment and moment sets at the nominal force."
+        f"the box {fmt_vec(clip['min'], 0)} .. {fmt_vec(clip['max'], 0)} ({units}) around f_e*; edges on that box are drawn "
+        "grey and dashed: they are the clipping box, not a limit; the cross marks the section point." + (" 6D wrenches: force sets at the nominal moment and moment sets at the nominal force."
                             if six else ""))]
     groups = [("force", sets3_of(opt, "force"), f0[:3], (0, 1, 2)), ("moment", sets3_of(opt, "moment"), f0[3:], (3, 4, 5))]
     fig = figure_polytopes_3d(sets3_of(opt), f0[:3], "Wrench polytopes at the optimized state, three fixed views",

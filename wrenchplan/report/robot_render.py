@@ -93,19 +93,37 @@ def _draw_surfaces(ax, surfaces, handles) -> list:
     return pts
 
 
+def _draw_bodies(ax, bodies, handles) -> list:
+    """The solid bodies (:class:`~wrenchplan.report.body_solids.BodySolid`) as translucent
+    triangle patches, each collection's ``gid`` and legend entry its label."""
+    pts = []
+    for b in bodies:
+        tris = b.triangles
+        coll = Poly3DCollection(tris, facecolors=[b.rgba], edgecolors=[b.rgba[:3] + (0.25,)], linewidths=0.3)
+        coll.set_gid(b.label)
+        coll.set_label(b.label)
+        ax.add_collection3d(coll)
+        pts.append(tris.reshape(-1, 3))
+        handles[b.label] = Patch(facecolor=b.rgba[:3], alpha=max(b.rgba[3], 0.4), label=f"{b.label} ({b.kind})")
+    return pts
+
+
 def figure_configuration(geo: RobotGeometry, panels: Sequence[dict], surfaces: Sequence[dict], title: str,
-                         frames: Sequence[str] = ()):
+                         frames: Sequence[str] = (), bodies: Sequence = ()):
     """The robot in one or more states, each panel a dict with ``title``, ``q``, ``view``
     (elev, azim), ``points`` ``[(xyz, colour, label)]``, ``arrows`` ``[(origin, vector, colour,
     label)]`` (vectors already scaled to metres, with ONE scale for all panels) and ``segments``
     ``[(p_a, p_b, colour, label)]`` (e.g. the closest pair of the collision check). ``surfaces``:
-    ``corners`` ``(4, 3)`` or ``segment`` ``(2, 3)`` with ``colour`` and ``label``. Every
-    panel gets the same axis limits [m], so the states can be compared by eye."""
+    ``corners`` ``(4, 3)`` or ``segment`` ``(2, 3)`` with ``colour`` and ``label``; ``bodies``:
+    solids (:class:`~wrenchplan.report.body_solids.BodySolid`, e.g. the obstacles) drawn as
+    patches with a legend entry each. Every panel gets the same axis limits [m], so the states
+    can be compared by eye."""
     fig = plt.figure(figsize=(6.5 * len(panels), 6.8))
     handles, axes, drawn = {}, [], []
     for k, panel in enumerate(panels):
         ax = fig.add_subplot(1, len(panels), k + 1, projection="3d")
         pts = [draw_robot(ax, geo, panel["q"], frames)] + _draw_surfaces(ax, surfaces, handles)
+        pts += _draw_bodies(ax, bodies, handles)
         for xyz, c, label in panel.get("points", ()):
             ax.scatter(*np.asarray(xyz)[:, None], color=c, s=40, depthshade=False, zorder=5)
             handles[label] = Line2D([], [], ls="none", marker="o", color=c, label=label)
@@ -135,5 +153,6 @@ def figure_configuration(geo: RobotGeometry, panels: Sequence[dict], surfaces: S
         ax.set_title(panel["title"], fontsize=10)
     fig.legend(handles=list(handles.values()), loc="lower center", ncol=min(len(handles), 4), fontsize=8, frameon=False)
     fig.suptitle(title, fontsize=12)
-    fig.subplots_adjust(left=0.0, right=1.0, bottom=0.13, top=0.9, wspace=0.0)
+    rows = -(-len(handles) // 4)  # legend rows below the panels
+    fig.subplots_adjust(left=0.0, right=1.0, bottom=max(0.13, 0.04 + 0.032 * rows), top=0.9, wspace=0.0)
     return fig

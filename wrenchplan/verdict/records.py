@@ -18,16 +18,8 @@ def _opt_float(x):
     return None if x is None else float(x)
 
 
-def _opt_str(x):
-    return None if x is None else str(x)
-
-
 def _strs(x) -> tuple:
     return tuple(str(s) for s in x)
-
-
-def _opt_strs(x):
-    return None if x is None else _strs(x)
 
 
 def _num(x):
