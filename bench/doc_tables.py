@@ -245,6 +245,19 @@ def mast_scenarios(r: dict) -> str:
     return "\n".join(lines)
 
 
-BLOCKS = {"reference_plans": reference_plans, "solve_new_only": solve_new_only, "fork": fork, "report": report,
+def mutation(r: dict) -> str:
+    """tools/mutation.py: the mutation score per core module (issue 27)."""
+    t = r["total"]
+    lines = [f"{t['killed']} of {t['mutants'] - t['equivalent']} mutants killed, score {100 * t['score']:.1f} % "
+             f"({r['date']}, {r['tool']}; {t['equivalent']} equivalent mutants left out).", "",
+             "| module | mutants | killed | survived | equivalent | other | score |", "|---|---|---|---|---|---|---|"]
+    for m, x in r["modules"].items():
+        score = "-" if x["score"] is None else f"{100 * x['score']:.1f} %"
+        lines.append(f"| `{m}` | {x['mutants']} | {x['killed']} | {x['survived']} | {x['equivalent']} | {x['other']} "
+                     f"| {score} |")
+    return "\n".join(lines)
+
+
+BLOCKS = {"reference_plans": reference_plans, "mutation": mutation, "solve_new_only": solve_new_only, "fork": fork, "report": report,
           "robustness": robustness, "clearance_cost": clearance_cost, "collision": collision,
           "diagnosis": diagnosis, "map": map_modes, "polytopes": polytopes, "mast_scenarios": mast_scenarios}

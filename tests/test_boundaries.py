@@ -133,9 +133,10 @@ def test_a_state_problem_makes_a_fitting_set_infeasible():
 
 # -- the restoration returns its best round, not its last ------------------------------------------
 
-def _scripted_rounds(monkeypatch, rounds):
+def _scripted_rounds(monkeypatch, rounds, stuck=False, starts=None, timings=None):
     """Run :func:`optimize_with_restoration` on scripted stage results: ``rounds`` is a list of
-    ``(config valid, K_a fits, stiffness violation, config cost)``, one per round."""
+    ``(config valid, K_a fits, stiffness violation, config cost)``, one per round; ``starts``
+    (a list) receives each round's ``(q_start[0], f_c0 given, capacity K_a[0, 0])``."""
     from types import SimpleNamespace
 
     import wrenchplan.solve.restoration as restoration
@@ -145,6 +146,9 @@ def _scripted_rounds(monkeypatch, rounds):
 
     def config(model, task, q_start, terms, progress=None, f_c0=None, step_scale=1.0):
         k = next(script)
+        if starts is not None:
+            caps = [t for t in terms if isinstance(t, restoration.CapacityPenalty)]
+            starts.append((float(q_start[0]), f_c0 is not None, float(caps[0].K_a[0, 0]) if caps else None))
         valid, _, _, cost = rounds[k]
         made[k] = SimpleNamespace(q=np.full(2, float(k)), f_c=np.zeros(3), tau_a=np.zeros(2), success=valid, cost=cost,
                                   cobyla=SimpleNamespace(status="scripted", evaluations=10 + k),
@@ -160,13 +164,14 @@ def _scripted_rounds(monkeypatch, rounds):
     monkeypatch.setattr(restoration, "solve_configuration", config)
     monkeypatch.setattr(restoration, "solve_stiffness", stiffness)
     monkeypatch.setattr(restoration, "tool_joint_bound", lambda model, task: None)
-    monkeypatch.setattr(restoration, "_stuck", lambda model, task, config, terms: False)
+    monkeypatch.setattr(restoration, "_stuck", lambda model, task, config, terms: stuck)
     monkeypatch.setattr(restoration, "_search_reason", lambda model, task, config, stiff: ("reason of", config.round))
     task = SimpleNamespace(solver=SimpleNamespace(restoration_rounds=len(rounds) - 1, capacity_in_round0=False,
                                                   w_posture=0.0))
     ik = SimpleNamespace(q=np.zeros(2), warm=False)
-    seeds = iter([SimpleNamespace(q=np.full(2, 9.0)) for _ in rounds])
-    return restoration.optimize_with_restoration(None, task, ik, seeds, {"ik": 0.0, "config": 0.0, "stiffness": 0.0})
+    seeds = iter([SimpleNamespace(q=np.full(2, 10.0 + i)) for i in range(len(rounds))])
+    timings = {"ik": 0.0, "config": 0.0, "stiffness": 0.0} if timings is None else timings
+    return restoration.optimize_with_restoration(None, task, ik, seeds, timings)
 
 
 def test_restoration_keeps_its_best_round_when_a_later_one_is_worse(monkeypatch):
@@ -185,6 +190,28 @@ def test_restoration_prefers_a_valid_configuration_then_a_fitting_K_a_then_cost(
     # equal violations: the lower configuration cost wins
     res = _scripted_rounds(monkeypatch, [(True, False, 1.0, 2.0), (True, False, 1.0, 1.0), (True, False, 1.0, 1.5)])
     assert res.config.round == 1
+
+
+def test_restoration_rounds_start_from_the_best_round_then_from_new_seeds(monkeypatch):
+    starts = []
+    _scripted_rounds(monkeypatch, [(True, False, 5.0, 1.0), (True, False, 6.0, 1.0), (True, False, 7.0, 1.0),
+                                   (True, False, 8.0, 1.0)], starts=starts)
+    # round 0 from the IK (q = 0, no capacity term), round 1 from round 0's configuration and its
+    # contact force with round 0's K_a as capacity, rounds 2 and 3 from the next seeds (10, 11)
+    # with the best round's K_a (round 0: K_a = 1 I)
+    assert starts == [(0.0, False, None), (0.0, True, 1.0), (10.0, False, 1.0), (11.0, False, 1.0)]
+    starts.clear()
+    _scripted_rounds(monkeypatch, [(True, False, 5.0, 1.0), (True, False, 6.0, 1.0)], stuck=True, starts=starts)
+    # stuck at its start: round 1 goes to the next seed directly
+    assert starts == [(0.0, False, None), (10.0, False, 1.0)]
+
+
+def test_restoration_adds_its_stage_times_to_the_given_timings(monkeypatch):
+    timings = {"ik": 1.0, "config": 2.0, "stiffness": 3.0}
+    _scripted_rounds(monkeypatch, [(True, False, 5.0, 1.0), (True, False, 6.0, 1.0), (True, False, 7.0, 1.0)],
+                     timings=timings)
+    for key, before in (("ik", 1.0), ("config", 2.0), ("stiffness", 3.0)):
+        assert before < timings[key] < before + 5.0, (key, timings[key])
 
 
 def test_restoration_stops_at_the_first_round_that_fits(monkeypatch):
@@ -213,3 +240,40 @@ def test_integer_vertices_are_checked_as_floats():
     assert chk.vertices.dtype == np.float64 and chk.vertices.shape == (2, 2)
     ref = check_response(np.array([[1.0, 0.0], [0.0, 2.0]]), resp, box, m, contact)
     np.testing.assert_array_equal(chk.slacks, ref.slacks)
+
+
+def test_the_skipped_stages_of_a_bound_infeasible_task_report_their_own_numbers(dual_panda):
+    """Infeasible by the tool-joint bound, no optimisation runs: the stages report the IK state
+    on the equality manifold and the default gain; each number they write equals the problem's
+    own value there."""
+    from pathlib import Path
+
+    from wrenchplan.io.task_file import read_task
+    from wrenchplan.solve.config_problem import ConfigProblem
+    from wrenchplan.solve.restoration import optimize_with_restoration
+    from wrenchplan.solve.seeding import ik_solutions
+    from wrenchplan.solve.stiffness_opt import StiffnessProblem, default_K_a
+
+    task = read_task(Path(__file__).resolve().parents[1] / "tasks" / "extra" / "impossible_wrist.yaml")
+    seeds = ik_solutions(dual_panda, task)
+    st = optimize_with_restoration(dual_panda, task, next(seeds), seeds, {"ik": 0.0, "config": 0.0, "stiffness": 0.0})
+    assert st.infeasibility.kind == "tool-joint bound"
+    c, s = st.config, st.stiffness
+    problem = ConfigProblem(dual_panda, task)
+    z = problem.pack(c.q, c.f_c)
+    np.testing.assert_allclose(c.cobyla.x, z, atol=1e-12)
+    ineq = problem.inequalities(z)
+    assert c.cost == pytest.approx(problem.cost(z), rel=1e-12) and c.cobyla.cost == pytest.approx(c.cost, rel=1e-12)
+    assert c.inequality_violation == pytest.approx(ineq.max(), abs=1e-12)
+    assert c.cobyla.max_violation == pytest.approx(max(ineq.max(), 0.0), abs=1e-12)
+    assert c.equality_residual == pytest.approx(np.abs(problem.equalities(z)).max(), abs=1e-12)
+    assert c.cobyla.evaluations == 0 and c.cobyla.status == "skipped: infeasible by the tool-joint bound"
+    np.testing.assert_array_equal(s.K_a, default_K_a(dual_panda))
+    sp = StiffnessProblem(dual_panda, task, c.q, c.tau_a, c.f_c, task.solver.K_a_full)
+    x = sp.default_x()
+    np.testing.assert_allclose(s.cobyla.x, x, atol=1e-12)
+    assert s.max_violation == pytest.approx(max(float(np.max(sp.inequalities(x))), 0.0), rel=1e-12)
+    assert s.cobyla.cost == pytest.approx(sp.cost(x), rel=1e-12) and s.evaluations == 0
+    assert st.rounds == ({"round": 0, "config_evaluations": 0, "stiffness_evaluations": 0,
+                          "config_valid": c.success, "stiffness_violation": s.max_violation,
+                          "skipped": "tool-joint bound"},)

@@ -110,12 +110,38 @@ def statuses(workdir: Path) -> dict:
     return res
 
 
-def diff_of(workdir: Path, name: str) -> dict:
-    """The changed line of a mutant: ``{"from": ..., "to": ...}`` (stripped)."""
-    out = subprocess.run(["mutmut", "show", name], cwd=workdir, capture_output=True, text=True).stdout
-    minus = [line[1:].strip() for line in out.splitlines() if line.startswith("-") and not line.startswith("---")]
-    plus = [line[1:].strip() for line in out.splitlines() if line.startswith("+") and not line.startswith("+++")]
-    return {"from": " / ".join(minus), "to": " / ".join(plus)}
+_DIFFS = r"""
+import contextlib, io, json, sys
+import mutmut.__main__ as mm
+mm.ensure_config_loaded()
+from difflib import unified_diff
+import libcst as cst
+out, modules = {}, {}
+for name in json.load(sys.stdin):
+    path = mm.find_mutant(name).path
+    if path not in modules:  # one parse per file, not per mutant
+        modules[path] = mm.read_mutants_module(path)
+    orig = cst.Module([mm.read_original_function(modules[path], name)]).code.strip()
+    mutant = cst.Module([mm.read_mutant_function(modules[path], name)]).code.strip()
+    out[name] = "\n".join(unified_diff(orig.split("\n"), mutant.split("\n"), lineterm=""))
+print(json.dumps(out))
+"""
+
+
+def diffs_of(workdir: Path, names: list) -> dict:
+    """The changed line of each mutant, ``{name: {"from": ..., "to": ...}}`` (stripped; what
+    ``mutmut show`` prints, read in one process)."""
+    if not names:
+        return {}
+    done = subprocess.run([sys.executable, "-c", _DIFFS], cwd=workdir, input=json.dumps(names), capture_output=True,
+                          text=True, check=True)
+    out = {}
+    for name, diff in json.loads(done.stdout).items():
+        lines = diff.splitlines()
+        minus = [line[1:].strip() for line in lines if line.startswith("-") and not line.startswith("---")]
+        plus = [line[1:].strip() for line in lines if line.startswith("+") and not line.startswith("+++")]
+        out[name] = {"from": " / ".join(minus), "to": " / ".join(plus)}
+    return out
 
 
 def function_of(name: str) -> tuple:
@@ -144,6 +170,7 @@ def summarize(workdir: Path, targets: list, seconds: float) -> dict:
     equivalents = load_equivalents()
     per = {t: {"mutants": 0, "killed": 0, "survived": 0, "equivalent": 0, "other": 0} for t in targets}
     survivors = []
+    diffs = diffs_of(workdir, [n for n, status in st.items() if status != "killed" and function_of(n)[0] in per])
     for name, status in sorted(st.items()):
         module, func = function_of(name)
         if module not in per:
@@ -153,7 +180,7 @@ def summarize(workdir: Path, targets: list, seconds: float) -> dict:
         if status == "killed":
             row["killed"] += 1
             continue
-        diff = diff_of(workdir, name)
+        diff = diffs[name]
         eq = next((e for e in equivalents if is_equivalent(e, module, func, diff)), None)
         if eq is not None:
             row["equivalent"] += 1
@@ -190,16 +217,12 @@ def _mutmut_version() -> str:
 
 
 def markdown(res: dict) -> str:
-    t = res["total"]
-    lines = [f"### Mutation score of the numerical core ({res['date']}, {res['tool']})", "",
-             f"{t['killed']} of {t['mutants'] - t['equivalent']} mutants killed: score "
-             f"{100 * t['score']:.1f} % ({t['equivalent']} equivalent mutants left out, listed with their reasons "
-             f"in `tools/mutation_equivalents.yaml`; {res['seconds'] / 60:.0f} min).", "",
-             "| module | mutants | killed | survived | equivalent | other | score |", "|---|---|---|---|---|---|---|"]
-    for m, r in res["modules"].items():
-        score = "-" if r["score"] is None else f"{100 * r['score']:.1f} %"
-        lines.append(f"| `{m}` | {r['mutants']} | {r['killed']} | {r['survived']} | {r['equivalent']} | {r['other']} "
-                     f"| {score} |")
+    """The summary: the table of ``bench/doc_tables.py`` (the one BENCHMARKS.md renders), then
+    every survivor's changed line."""
+    sys.path.insert(0, str(ROOT / "bench"))
+    from doc_tables import mutation
+
+    lines = [f"### Mutation score of the numerical core ({res['date']}, {res['tool']})", "", mutation(res)]
     if res["survivors"]:
         lines += ["", "Survivors (function: line before -> after):", ""]
         lines += [f"- `{s['module']}` `{s['function']}` ({s['status']}): `{s['from']}` -> `{s['to']}`"
