@@ -13,12 +13,11 @@ from typing import Optional
 
 from ..statics.analysis import StateAnalysis, analyze_state
 from ..errors import InputError
+from ..io.plan_file import STATES  # the states a results folder holds (one tuple for io, verify, api)
 from ..model import RobotModel
 from ..state import State
 from ..spec.task_spec import TaskSpec
 from ..verdict import Verdict
-
-STATES = ("optimized", "unoptimized")
 
 
 @dataclass(frozen=True)
