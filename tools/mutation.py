@@ -43,6 +43,7 @@ import yaml
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "bench" / "results"
 EQUIVALENTS = ROOT / "tools" / "mutation_equivalents.yaml"
+MARK = ".wrenchplan-mutation"  # the file that marks a --workdir folder as this tool's own
 
 # the numerical core of issue 27 and, per module, the unit tests meant to catch a wrong line in
 # it (fast ones: every mutant that survives runs all of them; whole solves, subprocesses,
@@ -78,9 +79,14 @@ def module_files(modules) -> list:
 
 
 def prepare(workdir: Path, targets: list, tests: list) -> None:
-    """A scratch copy of the tracked files with the generated ``[tool.mutmut]`` section."""
-    if workdir.exists():
+    """A scratch copy of the tracked files with the generated ``[tool.mutmut]`` section. An
+    existing ``workdir`` is replaced only when this tool wrote it (its :data:`MARK` file)."""
+    if workdir.exists() or workdir.is_symlink():
+        if workdir.is_symlink() or not (workdir / MARK).is_file():
+            raise SystemExit(f"{workdir} exists and was not written by tools/mutation.py: choose another --workdir")
         shutil.rmtree(workdir)
+    workdir.mkdir(parents=True)
+    (workdir / MARK).write_text("a scratch copy of wrenchplan written by tools/mutation.py\n")
     files = subprocess.run(["git", "ls-files", "-co", "--exclude-standard"], cwd=ROOT, capture_output=True, text=True,
                            check=True).stdout.split("\n")
     for f in filter(None, files):
