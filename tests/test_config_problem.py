@@ -12,17 +12,9 @@ from wrenchplan.solve.config_terms import CapacityPenalty, PostureTerm
 from wrenchplan.io.task_file import read_task
 
 from conftest import ROOT, random_q
+from finite_differences import central_jacobian as fd_jacobian
 
 TASKS = ROOT / "tasks"
-
-
-def fd_jacobian(f, z, h=1e-6):
-    cols = []
-    for i in range(len(z)):
-        e = np.zeros_like(z)
-        e[i] = h
-        cols.append((f(z + e) - f(z - e)) / (2 * h))
-    return np.array(cols).T
 
 
 @pytest.mark.parametrize("name", ["bilateral_II", "friction_I", "extra/pipe_grasp_6d"])

@@ -2,6 +2,7 @@
 
     python tools/mutation.py                         # every module of CORE (hours on 1 core)
     python tools/mutation.py --modules statics/feasibility.py,verdict --children 2
+    python tools/mutation.py --modules verdict --rerun   # only the survivors, with today's tests
 
 mutmut changes one operator, constant or argument at a time (``+`` -> ``-``, ``<`` -> ``<=``,
 ``axis=1`` -> ``axis=None``, a dropped argument...) and runs the tests that reach the changed
@@ -49,21 +50,22 @@ MARK = ".wrenchplan-mutation"  # the file that marks a --workdir folder as this 
 # it (fast ones: every mutant that survives runs all of them; whole solves, subprocesses,
 # servers and browsers are too slow to run once per mutant)
 CORE = {
-    "model.py": ("test_model.py", "test_stiffness.py", "test_robot_spec.py"),
-    "statics/stiffness.py": ("test_stiffness.py", "test_solve_speed_paths.py"),
-    "statics/analysis.py": ("test_tiny_hand.py", "test_solve_speed_paths.py", "test_verdict.py", "test_pipe_6d.py"),
+    "model.py": ("test_model_exact.py", "test_model.py", "test_stiffness.py", "test_robot_spec.py"),
+    "statics/stiffness.py": ("test_stiffness_exact.py", "test_stiffness.py", "test_solve_speed_paths.py"),
+    "statics/analysis.py": ("test_analysis_exact.py", "test_tiny_hand.py", "test_solve_speed_paths.py", "test_verdict.py", "test_pipe_6d.py"),
     "statics/response.py": ("test_solve_speed_paths.py", "test_tiny_hand.py", "test_stiffness.py"),
-    "statics/feasibility.py": ("test_boundaries.py", "test_tiny_hand.py", "test_verdict.py",
+    "statics/feasibility.py": ("test_small_core_exact.py", "test_boundaries.py", "test_tiny_hand.py", "test_verdict.py",
                                "test_solve_speed_paths.py"),
-    "verdict": ("test_verdict.py", "test_verdict_records.py", "test_boundaries.py"),
-    "contacts": ("test_contacts.py", "test_wrench_space.py", "test_tiny_hand.py"),
-    "statics/polytope.py": ("test_polytope_properties.py", "test_wrench_space.py", "test_pycapacity.py"),
-    "statics/wrench_space.py": ("test_wrench_space.py", "test_polytope_properties.py", "test_pycapacity.py"),
-    "solve/restoration.py": ("test_boundaries.py", "test_solve.py", "test_bounds.py", "test_warm_start.py",
+    "verdict": ("test_small_core_exact.py", "test_verdict.py", "test_verdict_records.py", "test_boundaries.py"),
+    "contacts": ("test_contacts_exact.py", "test_contacts.py", "test_wrench_space.py", "test_tiny_hand.py"),
+    "statics/polytope.py": ("test_polytope_exact.py", "test_polytope_properties.py", "test_wrench_space.py", "test_pycapacity.py"),
+    "statics/wrench_space.py": ("test_wrench_space_exact.py", "test_wrench_space.py", "test_polytope_properties.py",
+                                "test_pycapacity.py"),
+    "solve/restoration.py": ("test_restoration_exact.py", "test_boundaries.py", "test_solve.py", "test_bounds.py", "test_warm_start.py",
                              "test_solve_speed_paths.py"),
-    "solve/config_problem.py": ("test_config_problem.py", "test_surface_kinds.py"),
-    "collision/model.py": ("test_collision.py", "test_collision_plans.py"),
-    "mast/decomposition.py": ("test_mast_decomposition.py",),
+    "solve/config_problem.py": ("test_config_problem_exact.py", "test_config_problem.py", "test_surface_kinds.py"),
+    "collision/model.py": ("test_collision_exact.py", "test_collision.py", "test_collision_plans.py"),
+    "mast/decomposition.py": ("test_small_core_exact.py", "test_mast_decomposition.py"),
 }
 
 
@@ -106,13 +108,51 @@ def prepare(workdir: Path, targets: list, tests: list) -> None:
     py.write_text(text)
 
 
+def refresh(workdir: Path, targets: list, tests: list) -> None:
+    """Bring an earlier run's ``workdir`` up to today's tests (the files under ``tests/`` and the
+    module's test list of :data:`CORE`), so that :func:`main` ``--rerun`` tests only the
+    mutants that survived it: a killed mutant stays killed when tests are added, so the
+    score of a rerun equals that of a fresh run with the same tests."""
+    if not (workdir / MARK).is_file():
+        raise SystemExit(f"{workdir} holds no run of tools/mutation.py: run without --rerun first")
+    changed = [t for t in targets if (ROOT / t).read_bytes() != (workdir / t).read_bytes()]
+    if changed:
+        raise SystemExit(f"{', '.join(changed)} changed since the run in {workdir}: its mutants are others now; "
+                         "run without --rerun")
+    shutil.copytree(ROOT / "tests", workdir / "tests", dirs_exist_ok=True)
+    shutil.copytree(ROOT / "wrenchplan", workdir / "wrenchplan", dirs_exist_ok=True)  # the code the tests import
+    # which tests reach which function is recorded again: an edited test may reach more of them
+    (workdir / "mutants" / "mutmut-stats.json").unlink(missing_ok=True)
+    py = workdir / "pyproject.toml"
+    lines = [("tests_dir = [" + ", ".join(json.dumps(t) for t in tests) + "]") if line.startswith("tests_dir = ")
+             else line for line in py.read_text().splitlines()]
+    py.write_text("\n".join(lines) + "\n")
+
+
+KILLED_BEFORE = "killed-before.json"  # in a --workdir: the mutants killed by the runs before a --rerun
+
+
+def _killed_before(workdir: Path, now: dict) -> None:
+    """Remember the killed mutants before a ``--rerun``: mutmut marks the mutants it is not
+    asked to test again as "not checked"."""
+    path = workdir / KILLED_BEFORE
+    earlier = set(json.loads(path.read_text())) if path.is_file() else set()
+    path.write_text(json.dumps(sorted(earlier | {n for n, status in now.items() if status == "killed"})))
+
+
 def statuses(workdir: Path) -> dict:
+    """``{mutant: status}`` of the last run in ``workdir``; a mutant killed before a rerun is
+    killed (tests were only added since)."""
     out = subprocess.run(["mutmut", "results", "--all", "true"], cwd=workdir, capture_output=True, text=True).stdout
     res = {}
     for line in out.splitlines():
         m = re.match(r"\s*(\S+): (.+)$", line)
         if m:
             res[m.group(1)] = m.group(2).strip()
+    path = workdir / KILLED_BEFORE
+    for name in json.loads(path.read_text()) if path.is_file() else ():
+        if name in res:
+            res[name] = "killed"
     return res
 
 
@@ -243,6 +283,8 @@ def main(argv=None) -> int:
     ap.add_argument("--children", type=int, default=1, help="parallel mutant runs")
     ap.add_argument("--out", default=str(RESULTS / "mutation.json"))
     ap.add_argument("--summarize-only", action="store_true", help="read the results of the last run in --workdir")
+    ap.add_argument("--rerun", action="store_true",
+                    help="test again only the mutants that survived the last run in --workdir, with today's tests")
     args = ap.parse_args(argv)
     if shutil.which("mutmut") is None:
         raise SystemExit("mutmut is not installed: pip install -e '.[mutation]'")
@@ -255,9 +297,18 @@ def main(argv=None) -> int:
     for m in modules:
         targets = module_files([m])
         workdir = Path(args.workdir) / m.replace("/", "_").replace(".py", "")
-        if not args.summarize_only:
-            prepare(workdir, targets, [f"tests/{t}" for t in CORE[m]])
-            env = dict(os.environ, PYTHONPATH="")
+        tests = [f"tests/{t}" for t in CORE[m]]
+        env = dict(os.environ, PYTHONPATH="")
+        if args.rerun:
+            refresh(workdir, targets, tests)
+            before = statuses(workdir)
+            _killed_before(workdir, before)
+            again = [name for name, status in before.items() if status != "killed"]
+            if again:
+                subprocess.run(["mutmut", "run", "--max-children", str(args.children), *again], cwd=workdir, env=env,
+                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        elif not args.summarize_only:
+            prepare(workdir, targets, tests)
             subprocess.run(["mutmut", "run", "--max-children", str(args.children)], cwd=workdir, env=env,
                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         parts.append(summarize(workdir, targets, 0.0))

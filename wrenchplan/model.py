@@ -261,18 +261,19 @@ class RobotModel:
         fext = self._zero_forces()
         corr = np.zeros((self.nv, self.nv))
         touched = []
-        for frame, w in ((self.support_frame, f_c), (self.task_frame, f_e)):
-            if w is None or not np.asarray(w).any():
-                continue
-            w6 = np.zeros(6)
-            w6[: len(w)] = w
-            joint = self._frame_parent(frame)[1]
-            fext[joint] = fext[joint] + self._joint_force(frame, w6)
-            touched.append(joint)
-            corr += _world_fixed_correction(np.array(pin.getFrameJacobian(m, d, frame, pin.LOCAL_WORLD_ALIGNED)), w6)
-        if not touched:
-            return np.array(pin.computeGeneralizedGravityDerivatives(m, d, q))
-        try:
+        try:  # the reused force vector is zero again on every way out, a bad wrench's error too
+            for frame, w in ((self.support_frame, f_c), (self.task_frame, f_e)):
+                if w is None or not np.asarray(w).any():
+                    continue
+                w6 = np.zeros(6)
+                w6[: len(w)] = w
+                joint = self._frame_parent(frame)[1]
+                touched.append(joint)
+                fext[joint] = fext[joint] + self._joint_force(frame, w6)
+                corr += _world_fixed_correction(np.array(pin.getFrameJacobian(m, d, frame, pin.LOCAL_WORLD_ALIGNED)),
+                                                w6)
+            if not touched:
+                return np.array(pin.computeGeneralizedGravityDerivatives(m, d, q))
             dtau = np.array(pin.computeStaticTorqueDerivatives(m, d, q, fext))
         finally:
             for j in touched:

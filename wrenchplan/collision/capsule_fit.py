@@ -82,7 +82,9 @@ def fit_capsule(vertices: np.ndarray) -> CapsuleFit:
     """The (near) smallest-volume capsule containing ``vertices`` (N, 3) [m], padded by 0.1 mm."""
     from scipy.optimize import minimize  # 0.15-0.3 s to import; not needed when the fits are cached
 
-    P = np.asarray(vertices, dtype=float)
+    P = np.atleast_2d(np.asarray(vertices, dtype=float))
+    if len(P) < 3:  # one or two points (a degenerate mesh): the SVD below needs three rows
+        P = np.vstack([P, np.repeat(P[-1:], 3 - len(P), axis=0)])
     center = 0.5 * (P.min(0) + P.max(0))
     Q = P - center
     _, _, Vt = np.linalg.svd(Q - Q.mean(0), full_matrices=False)

@@ -295,6 +295,8 @@ class CollisionModel:
         simulated motion); the witness points are then those of the hulls."""
         if not self.ran:
             return ClearanceReport(False, self.reason)
+        if not self.pairs:  # checked, and no two bodies can meet
+            return ClearanceReport(True, "")
         if not exact:
             d = self.hull_distances(q)
             results = self._hull_geometry[2]
@@ -323,14 +325,14 @@ class CollisionModel:
         that may not touch come closest (the deepest penetration first: a negative distance),
         and its report (hulls by default: conservative, ~0.3 ms a state). The tools' own
         contacts do not count: along a simulated motion they are the contact springs."""
-        best, best_key = (0, ClearanceReport(False, self.reason)), np.inf
+        best = None  # an empty motion was not checked; a model without pairs was (nothing is near)
         for i, q in enumerate(qs):
             rep = self.mesh_report(q, exact)
             if not rep.ran:
                 return i, rep
-            if rep.min_distance < best_key:
-                best, best_key = (i, rep), rep.min_distance
-        return best
+            if best is None or rep.min_distance < best[1].min_distance:
+                best = (i, rep)
+        return best if best is not None else (0, ClearanceReport(False, self.reason))
 
     def repulsion_terms(self, q: np.ndarray, clearance: float, gain: float) -> Tuple[np.ndarray, np.ndarray]:
         """Repulsive generalized force ``f = -dU/dq`` [N m] and its Gauss-Newton stiffness [N m/rad]

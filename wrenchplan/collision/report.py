@@ -61,6 +61,8 @@ class ClearanceReport:
         if self.collisions:
             k, a, b, d = min(self.collisions, key=lambda c: c[3])
             return f"COLLISION: {a} / {b} ({k}) {1e3 * d:.1f} mm; {len(self.collisions)} pair(s) in collision"
+        if self.min_distance == float("inf"):  # no pair of bodies that may not touch
+            return "clear: no two bodies that may not touch can meet"
         return f"clear: min distance {1e3 * self.min_distance:.1f} mm ({self.pair[0]} / {self.pair[1]}, {self.kind})"
 
     def to_dict(self) -> dict:
