@@ -8,7 +8,7 @@ import click
 
 from ..errors import InputError
 from ..io.results import dumps
-from .options import json_option, library_errors, out_option, overwrite_option
+from .options import json_option, library_errors, out_option, overwrite_option, verbosity_options
 
 # [s] shortest simulated run: at the 1 ms step, a snapshot every 10 ms after a 25 % settle, a
 # run this long gives 7 snapshots (the POD and the velocity estimate need at least 3)
@@ -58,6 +58,7 @@ FLAGS = {"imus": "'--imus'", "modes": "'--modes'"}  # library InputError keys ->
               help="Gyro noise std [deg/s].")
 @click.option("--seed", default=0, show_default=True, type=click.IntRange(min=0),
               help="Seed of the excitations and the sensor noise.")
+@verbosity_options
 @library_errors
 def modes(robot_spec, out, overwrite, as_json, imus, max_imus, n_modes, estimator, weighted, duration,
           validation_duration, training, closed_loop_duration, tilt_noise, rate_noise, seed):

@@ -23,7 +23,7 @@ from pathlib import Path
 import click
 
 from .client import KEY, SOCKET, default_folder, fingerprint, private
-from .options import BadInput
+from .options import BadInput, verbosity_options
 
 #: what a solve imports, loaded before the socket opens (the point of the server)
 WARM = ("wrenchplan.api", "wrenchplan.solve.algorithm", "wrenchplan.report.build", "wrenchplan.cli.solve",
@@ -173,6 +173,7 @@ def _lock(folder: Path) -> int:
 
 
 @click.command("serve")
+@verbosity_options
 @click.option("--folder", type=click.Path(file_okay=False), default=None,
               help="Folder of the socket and key (default $XDG_RUNTIME_DIR/wrenchplan or /tmp/wrenchplan-UID); "
                    "clients find it through WRENCHPLAN_SERVER=FOLDER (or =1 for the default).")

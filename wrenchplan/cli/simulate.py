@@ -6,7 +6,7 @@ import json
 
 import click
 
-from .options import json_option, library_errors, out_option, overwrite_option
+from .options import json_option, library_errors, out_option, overwrite_option, verbosity_options
 
 
 @click.command("simulate")
@@ -14,6 +14,7 @@ from .options import json_option, library_errors, out_option, overwrite_option
 @out_option
 @overwrite_option
 @json_option
+@verbosity_options
 @library_errors
 def simulate(scenario, out, overwrite, as_json):
     """Simulate SCENARIO (scenarios/*.yaml) under each of its controllers.

@@ -16,6 +16,7 @@ from typing import Dict, Tuple
 import numpy as np
 
 from ..errors import InputError
+from ..progress import progress
 from .estimation import METHODS, MastObserver, Placement, build_estimator, place_imus
 from .excitation import ExcitationData, ExcitationSpec, simulate_excitation
 from .imu import MastSensing, build_mast_sensing, measure_mast
@@ -135,12 +136,15 @@ def run_modes_study(robot: MastRobot, spec: ModesStudySpec = ModesStudySpec()) -
     K_f, B_f = robot.rm.spec.K_f, robot.rm.spec.B_f
     stage = tuple(int(k) for k in robot.act_stage)
     ex = task_excitation(len(robot.act), stage, spec.seed, spec.duration)
+    progress("modes: training excitation, %.1f s simulated ...", spec.duration)
     train = simulate_excitation(robot.model, robot.mast, robot.act, K_f, B_f, q_start, ex)
+    progress("modes: validation excitation, %.1f s simulated ...", spec.validation_duration)
     val = simulate_excitation(robot.model, robot.mast, robot.act, K_f, B_f, q_start,
                               replace(ex, seed=spec.seed + 1000, duration=spec.validation_duration,
                                       settle=min(2.0, 0.25 * spec.validation_duration)))
     parts = {"open-loop": compute_pod(train.q[:, robot.mast])}
     if spec.training == "mixed":
+        progress("modes: closed-loop training run, %.1f s simulated ...", spec.closed_loop_duration)
         closed = closed_loop_training(robot, spec.closed_loop_duration, spec.seed)
         parts["closed-loop"] = compute_pod(closed.q[:, robot.mast])
         train = ExcitationData(np.r_[train.t, closed.t + train.t[-1] + 0.01], np.vstack([train.q, closed.q]),
@@ -159,6 +163,7 @@ def run_modes_study(robot: MastRobot, spec: ModesStudySpec = ModesStudySpec()) -
     vq, vv = val.q[:, robot.mast], val.v[:, robot.mast]
     all_seg = tuple(range(len(segs)))
     tilt_all, rate_all, psi_true = measure_mast(robot.model, sensing, vq, vv, all_seg, rng)
+    progress("modes: POD of %d snapshots, IMU placement for 1..%d IMUs", len(qf), spec.max_imus)
     rows, observer, psi_est = [], None, None
     for n in range(1, spec.max_imus + 1):
         pl = place_imus(sensing.H_list, sensing.tilt_noise(), n, U, C_q, S, spec.r, spec.method)

@@ -10,11 +10,13 @@ The specs and the arm reference (computed *assuming a fixed base*, thesis Sec. 2
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 from typing import Dict, Optional
 
 import numpy as np
 
+from ..progress import progress
 from .controllers import default_gains, make_controller
 from .robot import MastRobot
 from .scenario_spec import (PLANES, EstimatorSpec, PushSpec, ScenarioSpec, TrajectorySpec,  # noqa: F401 (re-exported)
@@ -104,7 +106,14 @@ def run_scenario(robot: MastRobot, spec: ScenarioSpec) -> Dict[str, ControllerRu
     q0 = initial_state(robot, spec)
     reference = build_reference(robot, q0, spec.trajectory, spec.duration, spec.dt)
     wrap, info = estimated_state(robot, spec.estimator) if spec.estimator is not None else (None, None)
-    runs = {name: run_controller(robot, spec, name, q0, reference, wrap) for name in spec.controllers}
+    runs = {}
+    for k, name in enumerate(spec.controllers):
+        t0 = time.perf_counter()
+        progress("simulate %s: controller %d of %d, %s, %.1f s at %.4g s steps ...", spec.name, k + 1,
+                 len(spec.controllers), name, spec.duration, spec.dt)
+        runs[name] = run_controller(robot, spec, name, q0, reference, wrap)
+        wall = time.perf_counter() - t0
+        progress("simulate %s: %s done in %.1f s (%.2fx real time)", spec.name, name, wall, spec.duration / wall)
     if info is not None:
         for run in runs.values():
             run.metrics.update({f"estimator_{k}": v for k, v in info.items() if not isinstance(v, (list, str))})
