@@ -8,6 +8,7 @@ import logging
 from pathlib import Path
 from types import SimpleNamespace
 
+import numpy as np
 import pytest
 from click.testing import CliRunner
 
@@ -79,3 +80,16 @@ def test_modes_says_each_stage(lines):
         "modes: POD"]
     assert lines[0] == "modes: training excitation, 0.3 s simulated ..."
     assert lines[-1].endswith("IMU placement for 1..1 IMUs")
+
+
+def test_limit_use_counts_every_sample_beyond_a_limit():
+    """Hand arrays: stage joints 0-1, arm joints 2-3; |v|/v_max peaks 1.5 (joint s2) on the stage
+    and 1.9 (a1) on the arms; 3 samples beyond a velocity limit, 1 beyond a torque limit, a limit
+    of 0 counts as none."""
+    from wrenchplan.mast.scenarios import limit_use
+
+    v = np.array([[0.1, 0.45, 1.0, 0.0], [-0.2, 0.3, -1.9, 5.0], [0.0, 0.0, 1.2, 0.0]])
+    tau = np.array([[10.0, 0.0, 3.0, 1.0], [-31.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0]])
+    use = limit_use(v, tau, [0.5, 0.3, 1.0, 0.0], [30.0, 0.0, 5.0, 5.0], ("s1", "s2", "a1", "a2"), [0, 1], [2, 3])
+    assert use == {"peak_velocity_use_stage": pytest.approx(1.5), "peak_velocity_use_arms": pytest.approx(1.9),
+                   "peak_velocity_use_joint": "a1", "velocity_limit_violations": 3, "torque_limit_violations": 1}

@@ -30,8 +30,12 @@ def simulate(scenario, out, overwrite, as_json):
     if as_json:
         click.echo(json.dumps(summary, indent=2))
     else:
-        click.echo(f"{'controller':<22} {'x_s RMS [mm]':>13} {'EE RMS [mm]':>12} {'stage use':>10} {'arm use':>8}")
+        click.echo(f"{'controller':<22} {'x_s RMS [mm]':>13} {'EE RMS [mm]':>12} {'stage use':>10} {'arm use':>8} "
+                   f"{'speed use':>10}  over a velocity limit")
         for name, m in summary["controllers"].items():
+            v_use = max(m["peak_velocity_use_stage"], m["peak_velocity_use_arms"])
+            over = (f"{m['velocity_limit_violations']} samples (worst {m['peak_velocity_use_joint']})"
+                    if m["velocity_limit_violations"] else "none")
             click.echo(f"{name:<22} {m['x_s_error_rms_mm']:>13.3f} {m['ee_error_rms_mm']:>12.3f} "
-                       f"{m['peak_torque_use_stage']:>10.3f} {m['peak_torque_use_arms']:>8.3f}")
+                       f"{m['peak_torque_use_stage']:>10.3f} {m['peak_torque_use_arms']:>8.3f} {v_use:>10.3f}  {over}")
         click.echo(f"written to {final}")

@@ -44,6 +44,22 @@ def _rms(e: np.ndarray) -> float:
     return float(np.sqrt(np.mean(np.sum(e ** 2, axis=1)))) if e.size else 0.0
 
 
+def limit_use(v_a: np.ndarray, tau_a: np.ndarray, v_max: np.ndarray, tau_max: np.ndarray, names, stage, arms) -> dict:
+    """How far a run went past its actuators' limits: peak ``|v| / v_max`` and ``|tau| / tau_max``
+    of the stage and the arms, the joint of the worst velocity, and the violations (recorded
+    samples x joints beyond a limit; nothing saturates velocities, so a run may exceed them).
+    ``v_a``, ``tau_a``: (N, n_a) [rad/s, m/s; N m, N]; a limit <= 0 counts as none."""
+    v_max, tau_max = np.asarray(v_max, dtype=float), np.asarray(tau_max, dtype=float)
+    vuse = np.abs(v_a) / np.where(v_max > 0, v_max, np.inf)
+    tuse = np.abs(tau_a) / np.where(tau_max > 0, tau_max, np.inf)
+    worst = int(np.argmax(vuse.max(axis=0))) if vuse.size else 0
+    return {"peak_velocity_use_stage": float(vuse[:, stage].max(initial=0.0)),
+            "peak_velocity_use_arms": float(vuse[:, arms].max(initial=0.0)),
+            "peak_velocity_use_joint": names[worst] if len(names) else "",
+            "velocity_limit_violations": int(np.count_nonzero(vuse > 1.0)),
+            "torque_limit_violations": int(np.count_nonzero(tuse > 1.0))}
+
+
 def run_controller(robot: MastRobot, spec: ScenarioSpec, name: str, q0: Optional[np.ndarray] = None,
                    reference=None, wrap=None) -> ControllerRun:
     """Simulate ``spec`` under controller ``name`` and measure EE and ``x_s`` errors; ``wrap``
@@ -69,6 +85,8 @@ def run_controller(robot: MastRobot, spec: ScenarioSpec, name: str, q0: Optional
         "x_s_error_rms_x_mm": 1e3 * _rms(xs_err[:, :1]), "x_s_error_rms_y_mm": 1e3 * _rms(xs_err[:, 1:]),
         "peak_torque_use_stage": float(use[:, robot.act_stage].max()),
         "peak_torque_use_arms": float(use[:, robot.act_arms].max()),
+        **limit_use(sim.v[:, robot.act], sim.tau_a, np.array(robot.model.velocityLimit)[robot.act], robot.tau_max,
+                    robot.rm.spec.actuated_joints, robot.act_stage, robot.act_arms),
         "real_time_factor": spec.duration / sim.wall_time if sim.wall_time > 0 else float("inf"),
         "real_time_factor_cpu": spec.duration / sim.cpu_time if sim.cpu_time > 0 else float("inf"),
     }
