@@ -8,7 +8,6 @@ import logging
 from pathlib import Path
 from types import SimpleNamespace
 
-import numpy as np
 import pytest
 from click.testing import CliRunner
 
@@ -56,13 +55,13 @@ def test_simulate_says_each_controller_and_its_real_time_factor(monkeypatch, lin
 
     monkeypatch.setattr(sc, "initial_state", lambda robot, spec: None)
     monkeypatch.setattr(sc, "build_reference", lambda *a: None)
-    clock = iter([10.0, 12.0, 20.0, 20.5])
-    monkeypatch.setattr(sc.time, "perf_counter", lambda: next(clock))
-    monkeypatch.setattr(sc, "run_controller", lambda robot, spec, name, q0, ref, wrap: name.upper())
+    done = {"proposed": SimpleNamespace(sim=SimpleNamespace(wall_time=2.0), metrics={"real_time_factor": 2.0}),
+            "static": SimpleNamespace(sim=SimpleNamespace(wall_time=0.5), metrics={"real_time_factor": 8.0})}
+    monkeypatch.setattr(sc, "run_controller", lambda robot, spec, name, q0, ref, wrap: done[name])
     spec = SimpleNamespace(name="push_x", controllers=("proposed", "static"), duration=4.0, dt=0.001, estimator=None,
                            trajectory=None)
     runs = sc.run_scenario(None, spec)
-    assert runs == {"proposed": "PROPOSED", "static": "STATIC"}
+    assert runs == done and all(runs[n] is done[n] for n in done)
     assert lines == ["simulate push_x: controller 1 of 2, proposed, 4.0 s at 0.001 s steps ...",
                      "simulate push_x: proposed done in 2.0 s (2.00x real time)",
                      "simulate push_x: controller 2 of 2, static, 4.0 s at 0.001 s steps ...",
@@ -81,15 +80,3 @@ def test_modes_says_each_stage(lines):
     assert lines[0] == "modes: training excitation, 0.3 s simulated ..."
     assert lines[-1].endswith("IMU placement for 1..1 IMUs")
 
-
-def test_limit_use_counts_every_sample_beyond_a_limit():
-    """Hand arrays: stage joints 0-1, arm joints 2-3; |v|/v_max peaks 1.5 (joint s2) on the stage
-    and 1.9 (a1) on the arms; 3 samples beyond a velocity limit, 1 beyond a torque limit, a limit
-    of 0 counts as none."""
-    from wrenchplan.mast.scenarios import limit_use
-
-    v = np.array([[0.1, 0.45, 1.0, 0.0], [-0.2, 0.3, -1.9, 5.0], [0.0, 0.0, 1.2, 0.0]])
-    tau = np.array([[10.0, 0.0, 3.0, 1.0], [-31.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0]])
-    use = limit_use(v, tau, [0.5, 0.3, 1.0, 0.0], [30.0, 0.0, 5.0, 5.0], ("s1", "s2", "a1", "a2"), [0, 1], [2, 3])
-    assert use == {"peak_velocity_use_stage": pytest.approx(1.5), "peak_velocity_use_arms": pytest.approx(1.9),
-                   "peak_velocity_use_joint": "a1", "velocity_limit_violations": 3, "torque_limit_violations": 1}

@@ -209,3 +209,17 @@ def test_fixed_base_reference_follows_the_circle(robot, q0):
     radius = np.linalg.norm(desired[300:, 1:] - (desired[0, 1:] + [-0.1, 0.0]), axis=1)
     np.testing.assert_allclose(radius, 0.1, atol=1e-9)
     np.testing.assert_allclose(ref.qd[0], 0.0, atol=1e-4)          # starts at rest (smooth ramp)
+
+
+def test_limit_use_counts_every_sample_beyond_a_limit():
+    """Hand arrays: stage joints 0-1, arm joints 2-3; |tau|/tau_max peaks 31/30 on the stage and
+    0.6 on the arms, |v|/v_max 1.5 (joint s2) on the stage and 1.9 (a1) on the arms; 3 samples
+    beyond a velocity limit, 1 beyond a torque limit; a limit of 0 counts as none."""
+    from wrenchplan.mast.scenarios import limit_use
+
+    v = np.array([[0.1, 0.45, 1.0, 0.0], [-0.2, 0.3, -1.9, 5.0], [0.0, 0.0, 1.2, 0.0]])
+    tau = np.array([[10.0, 0.0, 3.0, 1.0], [-31.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0]])
+    use = limit_use(v, tau, [0.5, 0.3, 1.0, 0.0], [30.0, 0.0, 5.0, 5.0], ("s1", "s2", "a1", "a2"), [0, 1], [2, 3])
+    assert use == {"peak_torque_use_stage": pytest.approx(31 / 30), "peak_torque_use_arms": pytest.approx(0.6),
+                   "peak_velocity_use_stage": pytest.approx(1.5), "peak_velocity_use_arms": pytest.approx(1.9),
+                   "peak_velocity_use_joint": "a1", "velocity_limit_violations": 3, "torque_limit_violations": 1}

@@ -52,17 +52,19 @@ MARK = ".wrenchplan-mutation"  # the file that marks a --workdir folder as this 
 CORE = {
     "model.py": ("test_model_exact.py", "test_model.py", "test_stiffness.py", "test_robot_spec.py"),
     "statics/stiffness.py": ("test_stiffness_exact.py", "test_stiffness.py", "test_solve_speed_paths.py"),
-    "statics/analysis.py": ("test_analysis_exact.py", "test_tiny_hand.py", "test_solve_speed_paths.py", "test_verdict.py", "test_pipe_6d.py"),
+    "statics/analysis.py": ("test_analysis_exact.py", "test_tiny_hand.py", "test_solve_speed_paths.py",
+                            "test_verdict.py", "test_pipe_6d.py"),
     "statics/response.py": ("test_solve_speed_paths.py", "test_tiny_hand.py", "test_stiffness.py"),
-    "statics/feasibility.py": ("test_small_core_exact.py", "test_boundaries.py", "test_tiny_hand.py", "test_verdict.py",
-                               "test_solve_speed_paths.py"),
+    "statics/feasibility.py": ("test_small_core_exact.py", "test_boundaries.py", "test_tiny_hand.py",
+                               "test_verdict.py", "test_solve_speed_paths.py"),
     "verdict": ("test_small_core_exact.py", "test_verdict.py", "test_verdict_records.py", "test_boundaries.py"),
     "contacts": ("test_contacts_exact.py", "test_contacts.py", "test_wrench_space.py", "test_tiny_hand.py"),
-    "statics/polytope.py": ("test_polytope_exact.py", "test_polytope_properties.py", "test_wrench_space.py", "test_pycapacity.py"),
+    "statics/polytope.py": ("test_polytope_exact.py", "test_polytope_properties.py", "test_wrench_space.py",
+                            "test_pycapacity.py"),
     "statics/wrench_space.py": ("test_wrench_space_exact.py", "test_wrench_space.py", "test_polytope_properties.py",
                                 "test_pycapacity.py"),
-    "solve/restoration.py": ("test_restoration_exact.py", "test_boundaries.py", "test_solve.py", "test_bounds.py", "test_warm_start.py",
-                             "test_solve_speed_paths.py"),
+    "solve/restoration.py": ("test_restoration_exact.py", "test_boundaries.py", "test_solve.py", "test_bounds.py",
+                             "test_warm_start.py", "test_solve_speed_paths.py"),
     "solve/config_problem.py": ("test_config_problem_exact.py", "test_config_problem.py", "test_surface_kinds.py"),
     "collision/model.py": ("test_collision_exact.py", "test_collision.py", "test_collision_plans.py"),
     "mast/decomposition.py": ("test_small_core_exact.py", "test_mast_decomposition.py"),
@@ -78,6 +80,11 @@ def module_files(modules) -> list:
     if missing:
         raise SystemExit(f"no such module: {', '.join(missing)}")
     return out
+
+
+def _toml_list(key: str, items) -> str:
+    """One ``key = ["a", "b"]`` line of the generated ``[tool.mutmut]`` section."""
+    return f"{key} = [" + ", ".join(json.dumps(i) for i in items) + "]"
 
 
 def prepare(workdir: Path, targets: list, tests: list) -> None:
@@ -102,8 +109,8 @@ def prepare(workdir: Path, targets: list, tests: list) -> None:
     text = py.read_text()
     text = text.split("[tool.mutmut]")[0].rstrip() + "\n\n[tool.mutmut]\n"
     text += 'paths_to_mutate = ["wrenchplan/"]\n'
-    text += "do_not_mutate = [" + ", ".join(json.dumps(o) for o in others) + "]\n"
-    text += "tests_dir = [" + ", ".join(json.dumps(t) for t in tests) + "]\n"
+    text += _toml_list("do_not_mutate", others) + "\n"
+    text += _toml_list("tests_dir", tests) + "\n"
     text += 'also_copy = ["tests", "robots", "tasks", "scenarios", "examples", "bench", "docs"]\n'
     py.write_text(text)
 
@@ -124,8 +131,8 @@ def refresh(workdir: Path, targets: list, tests: list) -> None:
     # which tests reach which function is recorded again: an edited test may reach more of them
     (workdir / "mutants" / "mutmut-stats.json").unlink(missing_ok=True)
     py = workdir / "pyproject.toml"
-    lines = [("tests_dir = [" + ", ".join(json.dumps(t) for t in tests) + "]") if line.startswith("tests_dir = ")
-             else line for line in py.read_text().splitlines()]
+    lines = [_toml_list("tests_dir", tests) if line.startswith("tests_dir = ") else line
+             for line in py.read_text().splitlines()]
     py.write_text("\n".join(lines) + "\n")
 
 
@@ -313,7 +320,7 @@ def main(argv=None) -> int:
                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         parts.append(summarize(workdir, targets, 0.0))
         print(f"{m}: {parts[-1]['total']}", file=sys.stderr)
-    res = merge(parts, time.perf_counter() - t0)
+    res = merge(parts, None if args.summarize_only else time.perf_counter() - t0)  # [s] of the mutmut runs
     out = Path(args.out)
     out.write_text(json.dumps(res, indent=1))
     md = markdown(res)

@@ -10,7 +10,6 @@ The specs and the arm reference (computed *assuming a fixed base*, thesis Sec. 2
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass
 from typing import Dict, Optional
 
@@ -45,15 +44,18 @@ def _rms(e: np.ndarray) -> float:
 
 
 def limit_use(v_a: np.ndarray, tau_a: np.ndarray, v_max: np.ndarray, tau_max: np.ndarray, names, stage, arms) -> dict:
-    """How far a run went past its actuators' limits: peak ``|v| / v_max`` and ``|tau| / tau_max``
-    of the stage and the arms, the joint of the worst velocity, and the violations (recorded
-    samples x joints beyond a limit; nothing saturates velocities, so a run may exceed them).
-    ``v_a``, ``tau_a``: (N, n_a) [rad/s, m/s; N m, N]; a limit <= 0 counts as none."""
+    """How far a run went toward and past its actuators' limits: peak ``|tau| / tau_max`` and
+    ``|v| / v_max`` of the stage and the arms, the joint of the worst velocity, and the
+    violations (recorded samples x joints beyond a limit; nothing saturates velocities, so a
+    run may exceed them). ``v_a``, ``tau_a``: (N, n_a) [rad/s, m/s; N m, N]; a limit <= 0
+    counts as none."""
     v_max, tau_max = np.asarray(v_max, dtype=float), np.asarray(tau_max, dtype=float)
     vuse = np.abs(v_a) / np.where(v_max > 0, v_max, np.inf)
     tuse = np.abs(tau_a) / np.where(tau_max > 0, tau_max, np.inf)
     worst = int(np.argmax(vuse.max(axis=0))) if vuse.size else 0
-    return {"peak_velocity_use_stage": float(vuse[:, stage].max(initial=0.0)),
+    return {"peak_torque_use_stage": float(tuse[:, stage].max(initial=0.0)),
+            "peak_torque_use_arms": float(tuse[:, arms].max(initial=0.0)),
+            "peak_velocity_use_stage": float(vuse[:, stage].max(initial=0.0)),
             "peak_velocity_use_arms": float(vuse[:, arms].max(initial=0.0)),
             "peak_velocity_use_joint": names[worst] if len(names) else "",
             "velocity_limit_violations": int(np.count_nonzero(vuse > 1.0)),
@@ -78,13 +80,10 @@ def run_controller(robot: MastRobot, spec: ScenarioSpec, name: str, q0: Optional
     des = desired[:: spec.record_every][: len(sim.t)]
     ee_err = sim.frames[task_name] - des
     xs_err = sim.x_s - ctrl.x_s_d
-    use = np.abs(sim.tau_a) / robot.tau_max
     metrics = {
         "ee_error_rms_mm": 1e3 * _rms(ee_err), "ee_error_max_mm": 1e3 * float(np.linalg.norm(ee_err, axis=1).max()),
         "x_s_error_rms_mm": 1e3 * _rms(xs_err), "x_s_error_max_mm": 1e3 * float(np.abs(xs_err).max()),
         "x_s_error_rms_x_mm": 1e3 * _rms(xs_err[:, :1]), "x_s_error_rms_y_mm": 1e3 * _rms(xs_err[:, 1:]),
-        "peak_torque_use_stage": float(use[:, robot.act_stage].max()),
-        "peak_torque_use_arms": float(use[:, robot.act_arms].max()),
         **limit_use(sim.v[:, robot.act], sim.tau_a, np.array(robot.model.velocityLimit)[robot.act], robot.tau_max,
                     robot.rm.spec.actuated_joints, robot.act_stage, robot.act_arms),
         "real_time_factor": spec.duration / sim.wall_time if sim.wall_time > 0 else float("inf"),
@@ -126,12 +125,11 @@ def run_scenario(robot: MastRobot, spec: ScenarioSpec) -> Dict[str, ControllerRu
     wrap, info = estimated_state(robot, spec.estimator) if spec.estimator is not None else (None, None)
     runs = {}
     for k, name in enumerate(spec.controllers):
-        t0 = time.perf_counter()
         progress("simulate %s: controller %d of %d, %s, %.1f s at %.4g s steps ...", spec.name, k + 1,
                  len(spec.controllers), name, spec.duration, spec.dt)
-        runs[name] = run_controller(robot, spec, name, q0, reference, wrap)
-        wall = time.perf_counter() - t0
-        progress("simulate %s: %s done in %.1f s (%.2fx real time)", spec.name, name, wall, spec.duration / wall)
+        run = runs[name] = run_controller(robot, spec, name, q0, reference, wrap)
+        progress("simulate %s: %s done in %.1f s (%.2fx real time)", spec.name, name, run.sim.wall_time,
+                 run.metrics["real_time_factor"])
     if info is not None:
         for run in runs.values():
             run.metrics.update({f"estimator_{k}": v for k, v in info.items() if not isinstance(v, (list, str))})

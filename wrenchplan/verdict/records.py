@@ -168,10 +168,10 @@ class ClearanceSummary(_Record):
         if not self.collisions and d is not None:
             if self.required is None:
                 raise ValueError("a clearance summary with a min_distance needs its required clearance")
-        if not self.collisions and d is not None and d < self.required:
-            pair = self.pair or ("?", "?")
-            out.append(f"clearance: {pair[0]} / {pair[1]} ({self.kind}) {1e3 * d:.1f} mm "
-                       f"< required {1e3 * self.required:.1f} mm")
+            if d < self.required:
+                pair = self.pair or ("?", "?")
+                out.append(f"clearance: {pair[0]} / {pair[1]} ({self.kind}) {1e3 * d:.1f} mm "
+                           f"< required {1e3 * self.required:.1f} mm")
         return out
 
 
